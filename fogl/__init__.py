@@ -1,0 +1,12 @@
+"""FOGL: Federated Object Grasping Learning.
+
+Sub-packages, by what a newcomer looks for:
+
+- ``fogl.grasp``      rectangle geometry, GR-ConvNet map encoding/decoding, the Cornell metric
+- ``fogl.data``       Cornell / Jacquard loaders, the synthetic benchmark, categories, partitions
+- ``fogl.models``     GR-ConvNet, AlexNet and ResNet-50 regressors, the model registry
+- ``fogl.federated``  robot side, server side, the shared round loop and the FL algorithms
+- ``fogl.method``     FOGL itself: cross-evaluation, elimination, clustering, Step 1 / Step 2
+"""
+
+__version__ = "0.1.0"
