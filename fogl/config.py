@@ -1,0 +1,149 @@
+"""Typed, validated configuration built from ``params.yaml``.
+
+Each stage reads only its own sections. A missing key, a wrong type or an out-of-range value raises
+:class:`~fogl.errors.ConfigError` naming the key (``partition.n_robots``) and what is wrong.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .errors import ConfigError
+
+_MISSING = object()
+
+
+class Params:
+    """A view of one section of params.yaml that knows its dotted path, for error messages."""
+
+    def __init__(self, data: dict, path: str = "", source: str = "params.yaml"):
+        if not isinstance(data, dict):
+            raise ConfigError(f"{source}: {path or 'top level'} must be a mapping, got {type(data).__name__}")
+        self.data, self.path, self.source = data, path, source
+
+    @classmethod
+    def load(cls, path: str | Path = "params.yaml") -> "Params":
+        path = Path(path)
+        if not path.is_file():
+            raise ConfigError(f"{path}: parameter file not found")
+        try:
+            data = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as e:
+            raise ConfigError(f"{path}: not valid YAML ({e})") from e
+        return cls(data or {}, "", str(path))
+
+    def key(self, name: str) -> str:
+        return f"{self.path}.{name}" if self.path else name
+
+    def section(self, name: str) -> "Params":
+        if name not in self.data:
+            raise ConfigError(f"{self.source}: missing section {self.key(name)}")
+        return Params(self.data[name], self.key(name), self.source)
+
+    def get(self, name: str, kind: type, *, default: Any = _MISSING, low=None, high=None, low_open=False, high_open=False, choices=None):
+        if name not in self.data:
+            if default is _MISSING:
+                raise ConfigError(f"{self.source}: missing key {self.key(name)}")
+            return default
+        value = self.data[name]
+        if kind is float and isinstance(value, int) and not isinstance(value, bool):
+            value = float(value)
+        if kind is int and isinstance(value, bool) or not isinstance(value, kind):
+            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be of type {kind.__name__}")
+        if choices is not None and value not in choices:
+            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be one of {list(choices)}")
+        if low is not None and (value < low or (low_open and value == low)):
+            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be {'>' if low_open else '>='} {low}")
+        if high is not None and (value > high or (high_open and value == high)):
+            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be {'<' if high_open else '<='} {high}")
+        return value
+
+    def get_list(self, name: str, kind: type, default: Any = _MISSING) -> list:
+        value = self.get(name, list, default=default)
+        for i, item in enumerate(value):
+            if not isinstance(item, kind):
+                raise ConfigError(f"{self.source}: {self.key(name)}[{i}] = {item!r} must be of type {kind.__name__}")
+        return value
+
+
+@dataclass(frozen=True)
+class DataConfig:
+    cornell_dir: Path
+    jacquard_dir: Path
+    category_map: Path | None
+    jacquard_depth: str
+
+    @classmethod
+    def from_params(cls, p: Params) -> "DataConfig":
+        d = p.section("data")
+        category_map = d.get("category_map", str, default="")
+        return cls(
+            Path(d.get("cornell_dir", str)),
+            Path(d.get("jacquard_dir", str)),
+            Path(category_map) if category_map else None,
+            d.get("jacquard_depth", str, choices=("perfect", "stereo")),
+        )
+
+
+@dataclass(frozen=True)
+class GenerateConfig:
+    seed: int
+    cornell_views_per_object: int
+    jacquard_objects: int
+    jacquard_scenes_per_object: int
+    workers: int
+
+    @classmethod
+    def from_params(cls, p: Params) -> "GenerateConfig":
+        g = p.section("generate")
+        return cls(
+            p.get("seed", int, low=0),
+            g.get("cornell_views_per_object", int, low=1),
+            g.get("jacquard_objects", int, low=1),
+            g.get("jacquard_scenes_per_object", int, low=1),
+            g.get("workers", int, low=1),
+        )
+
+
+@dataclass(frozen=True)
+class PrepareConfig:
+    size_px: int
+    cornell_crop_px: int
+    jacquard_crop_px: int
+
+    @classmethod
+    def from_params(cls, p: Params) -> "PrepareConfig":
+        s = p.section("prepare")
+        return cls(s.get("size_px", int, low=8), s.get("cornell_crop_px", int, low=8), s.get("jacquard_crop_px", int, low=8))
+
+
+@dataclass(frozen=True)
+class PartitionConfig:
+    seed: int
+    r: float
+    n_robots: int
+    test_fraction: float
+    val_fraction: float
+    robot_categories: tuple[str, ...]
+
+    @classmethod
+    def from_params(cls, p: Params, r: float | None = None) -> "PartitionConfig":
+        from .data.categories import ROBOT_CATEGORIES
+
+        s = p.section("partition")
+        robot_categories = tuple(s.get_list("robot_categories", str, default=list(ROBOT_CATEGORIES)))
+        unknown = [c for c in robot_categories if c not in ROBOT_CATEGORIES]
+        if unknown:
+            raise ConfigError(f"{p.source}: partition.robot_categories has unknown categories {unknown}; known: {list(ROBOT_CATEGORIES)}")
+        return cls(
+            p.get("seed", int, low=0),
+            p.get("r", float, low=0.0, high=1.0) if r is None else r,
+            s.get("n_robots", int, low=1),
+            s.get("test_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),
+            s.get("val_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),
+            robot_categories,
+        )

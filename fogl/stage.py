@@ -1,0 +1,24 @@
+"""Helpers shared by the thin stage scripts in ``stages/``."""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+from tqdm import tqdm
+
+from .errors import FoglError
+
+
+def progress(desc: str):
+    """A tqdm wrapper factory: ``progress("prepare")(items)``."""
+    return lambda items: tqdm(items, desc=desc, unit="img", leave=False, mininterval=1.0)
+
+
+def run(main: Callable[[], None]) -> None:
+    """Run a stage's ``main``; bad input ends with one clear line on stderr and exit status 2."""
+    try:
+        main()
+    except FoglError as e:
+        print(f"error: {e}", file=sys.stderr)
+        sys.exit(2)

@@ -1,0 +1,86 @@
+from collections import Counter
+
+import numpy as np
+import pytest
+
+from fogl.data.categories import TABLE_I, load_category_map, recategorise
+from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
+from fogl.data.jacquard import index_jacquard, read_jacquard_image
+from fogl.data.synthetic import CORNELL_IDS, default_cornell_plan, render_cornell_image, render_jacquard_scene, write_cornell_plans, write_synthetic_jacquard
+from fogl.grasp import rectangles_to_grasps
+
+PLAN = default_cornell_plan(seed=0, views_per_object=4)
+
+
+def one_per_category():
+    seen = {}
+    for p in PLAN:
+        seen.setdefault(p.category, p)
+    return [seen[key] for _, key, _ in TABLE_I]
+
+
+def test_plan_uses_the_cornell_ids_and_table_i_counts():
+    assert [p.image_id for p in PLAN] == list(CORNELL_IDS)
+    assert Counter(p.category for p in PLAN) == {key: n for _, key, n in TABLE_I}
+    # views of one object instance are consecutive, as in Cornell
+    first_seen = {}
+    for i, p in enumerate(PLAN):
+        first_seen.setdefault(p.object_id, i)
+        assert i - first_seen[p.object_id] == p.view
+
+
+def test_rendering_is_deterministic():
+    plan = PLAN[17]
+    a, b = render_cornell_image(plan, seed=0), render_cornell_image(plan, seed=0)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key])
+    c = render_cornell_image(plan, seed=1)
+    assert not np.array_equal(a["rgb"], c["rgb"])
+
+
+@pytest.mark.parametrize("plan", one_per_category(), ids=lambda p: p.category)
+def test_every_category_renders_a_graspable_object(plan):
+    img = render_cornell_image(plan, seed=0)
+    assert img["rgb"].shape == (480, 640, 3) and img["depth"].shape == (480, 640)
+    assert 3 <= len(img["positives"]) <= 6
+    g = rectangles_to_grasps(img["positives"])
+    assert (g[:, 3] > 40).all() and (g[:, 3] < 200).all()  # openings in pixels
+    # each grasp centre lies on or right next to the object (depth above the table)
+    table = np.median(img["depth"])
+    raised = img["depth"] < table - 0.004
+    import cv2
+
+    near = cv2.dilate(raised.astype(np.uint8), np.ones((7, 7), np.uint8)).astype(bool)
+    c = np.round(g[:, :2]).astype(int)
+    assert near[c[:, 1], c[:, 0]].mean() >= 0.5 or plan.category in ("cup&bowl", "tape", "cap")
+    # the tabletop is white
+    assert np.median(img["rgb"].reshape(-1, 3), axis=0).min() > 180
+
+
+def test_written_layout_reads_back_through_the_loaders(tmp_path):
+    plans = one_per_category()
+    write_cornell_plans(tmp_path, plans, seed=0)
+    images = index_cornell(tmp_path)
+    assert [im.image_id for im in images] == sorted(p.image_id for p in plans)
+    names = read_object_names(tmp_path)
+    cats = recategorise(names, load_category_map())
+    assert sorted(c.category for c in cats.values()) == sorted(p.category for p in plans)
+    for im, plan in zip(images, sorted(plans, key=lambda p: p.image_id)):
+        sample = read_cornell_image(im)
+        direct = render_cornell_image(plan, seed=0)
+        np.testing.assert_array_equal(sample["rgb"], direct["rgb"])
+        np.testing.assert_array_equal(sample["depth"], direct["depth"])
+        np.testing.assert_allclose(sample["positives"], direct["positives"], atol=6e-4)
+
+
+def test_jacquard_layout_reads_back(tmp_path):
+    assert write_synthetic_jacquard(tmp_path, seed=0, objects=2, scenes_per_object=2) == 4
+    scenes = index_jacquard(tmp_path)
+    assert len(scenes) == 4
+    sample = read_jacquard_image(scenes[0], "stereo")
+    direct = render_jacquard_scene(0, 0, seed=0)
+    np.testing.assert_array_equal(sample["rgb"], direct["rgb"])
+    assert sample["rgb"].shape == (1024, 1024, 3)
+    assert len(sample["positives"]) == len(direct["grasps"])
+    # a different domain: the floor is grey, not a white table
+    assert np.median(sample["rgb"]) < 200

@@ -1,0 +1,65 @@
+import pytest
+
+from fogl.config import Params, PartitionConfig, PrepareConfig
+from fogl.errors import ConfigError
+
+BASE = {"seed": 0, "r": 0.5, "partition": {"n_robots": 20, "test_fraction": 0.2, "val_fraction": 0.1}, "prepare": {"size_px": 32, "cornell_crop_px": 240, "jacquard_crop_px": 512}}
+
+
+def with_value(path, value):
+    import copy
+
+    d = copy.deepcopy(BASE)
+    node = d
+    for k in path[:-1]:
+        node = node[k]
+    node[path[-1]] = value
+    return Params(d)
+
+
+def test_valid_params():
+    cfg = PartitionConfig.from_params(Params(BASE))
+    assert cfg.r == 0.5 and cfg.n_robots == 20 and len(cfg.robot_categories) == 20
+
+
+@pytest.mark.parametrize(
+    "path, value, message",
+    [
+        (("r",), 1.5, r"r = 1.5 must be <= 1.0"),
+        (("r",), -0.1, r"r = -0.1 must be >= 0.0"),
+        (("r",), "high", r"r = 'high' must be of type float"),
+        (("partition", "n_robots"), 0, r"partition.n_robots = 0 must be >= 1"),
+        (("partition", "n_robots"), True, r"partition.n_robots = True must be of type int"),
+        (("partition", "test_fraction"), 1.0, r"partition.test_fraction = 1.0 must be < 1.0"),
+        (("partition", "robot_categories"), ["bottle", "teapot"], r"unknown categories \['teapot'\]"),
+    ],
+)
+def test_bad_values_name_the_key(path, value, message):
+    with pytest.raises(ConfigError, match=message):
+        PartitionConfig.from_params(with_value(path, value))
+
+
+def test_missing_key_and_section():
+    d = {"seed": 0}
+    with pytest.raises(ConfigError, match="missing section prepare"):
+        PrepareConfig.from_params(Params(d))
+    with pytest.raises(ConfigError, match="missing key prepare.size_px"):
+        PrepareConfig.from_params(Params({"prepare": {}}))
+
+
+def test_load_errors(tmp_path):
+    with pytest.raises(ConfigError, match="parameter file not found"):
+        Params.load(tmp_path / "params.yaml")
+    (tmp_path / "params.yaml").write_text("a: [1,\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        Params.load(tmp_path / "params.yaml")
+
+
+def test_repository_params_are_valid():
+    from pathlib import Path
+
+    from fogl.config import DataConfig, GenerateConfig
+
+    p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
+    for cfg in (DataConfig, GenerateConfig, PrepareConfig, PartitionConfig):
+        cfg.from_params(p)
