@@ -1,0 +1,51 @@
+"""Prediction and accuracy: the same ``outputs -> decode -> rectangles -> metric`` path for every
+model family, for single models and for output-averaging ensembles."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+import torch
+
+from ..grasp import correct_flags, grasps_to_rectangles
+from ..models import GraspModel
+from .data import GraspData
+from .messages import State
+
+# Images per forward pass at evaluation time (inference only; a memory, not an accuracy, knob).
+EVAL_BATCH = 256
+
+
+def raw_outputs(model: GraspModel, state: State | None, inputs: torch.Tensor) -> torch.Tensor:
+    """Raw outputs of ``model`` with ``state`` loaded (eval mode, no autograd)."""
+    if state is not None:
+        model.load_state_dict(state)
+    model.eval()
+    with torch.inference_mode():
+        return torch.cat([model(inputs[i : i + EVAL_BATCH]) for i in range(0, len(inputs), EVAL_BATCH)])
+
+
+def ensemble_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tensor, weights: Sequence[float] | None = None) -> torch.Tensor:
+    """Weighted mean of raw outputs over models (uniform by default)."""
+    w = np.full(len(states), 1.0 / len(states)) if weights is None else np.asarray(weights, float) / np.sum(weights)
+    total = None
+    for state, wi in zip(states, w):
+        out = raw_outputs(model, state, inputs) * float(wi)
+        total = out if total is None else total + out
+    return total
+
+
+def correct_from_outputs(model: GraspModel, outputs: torch.Tensor, data: GraspData) -> np.ndarray:
+    """Per-image correctness of the decoded top-1 grasps."""
+    return correct_flags(grasps_to_rectangles(model.decode(outputs)), data.rectangles)
+
+
+def accuracy(model: GraspModel, state: State | None, data: GraspData) -> float:
+    """Grasp accuracy (percent) of one model on ``data``."""
+    return 100.0 * float(correct_from_outputs(model, raw_outputs(model, state, data.inputs), data).mean())
+
+
+def ensemble_accuracy(model: GraspModel, states: Sequence[State], data: GraspData, weights=None) -> float:
+    """Grasp accuracy (percent) of the output-averaging ensemble of ``states``."""
+    return 100.0 * float(correct_from_outputs(model, ensemble_outputs(model, states, data.inputs, weights), data).mean())

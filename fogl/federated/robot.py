@@ -1,0 +1,40 @@
+"""Robot side: local training on the robot's own shard, and scoring received models on its own
+validation set. A robot only ever sees global or anonymised models and its own data."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from ..models import GraspModel
+from .data import GraspData
+from .evaluation import accuracy
+from .messages import EvaluationReport, EvaluationRequest, LocalUpdate, State
+from .training import TrainConfig, fednova_normalizer, local_train
+
+_STREAM_ROBOT = 101
+
+
+class Robot:
+    def __init__(self, robot_id: int, train: GraspData, validation: GraspData, cfg: TrainConfig, seed: int):
+        self.id = robot_id
+        self.train_data = train
+        self.validation = validation
+        self.cfg = cfg
+        self.seed = seed
+
+    def rng(self, round_idx: int) -> np.random.Generator:
+        return np.random.default_rng(np.random.SeedSequence([self.seed, _STREAM_ROBOT, self.id, round_idx]))
+
+    def train(self, model: GraspModel, global_state: State, round_idx: int, prox_mu: float = 0.0) -> LocalUpdate:
+        """Train the received global model for E local epochs (fresh optimiser each round)."""
+        result = local_train(model, global_state, self.train_data, self.cfg, self.rng(round_idx), prox_mu=prox_mu)
+        return LocalUpdate(self.id, result.state, len(self.train_data), result.n_steps, fednova_normalizer(result.n_steps, self.cfg), result.mean_loss)
+
+    def evaluate(self, model: GraspModel, request: EvaluationRequest) -> EvaluationReport:
+        """Validation accuracy (percent) of every received model, reported under its token."""
+        return EvaluationReport(self.id, {token: accuracy(model, state, self.validation) for token, state in request.models.items()})
+
+    def score(self, model: GraspModel, states: Sequence[State]) -> list[float]:
+        return [accuracy(model, s, self.validation) for s in states]

@@ -1,0 +1,112 @@
+"""Local training: the one loop every robot (and central training) runs.
+
+Mini-batches are drawn from a seeded permutation each epoch; a final batch of a single image is
+merged into the previous one (BatchNorm needs two). Augmentation and regression-target choices
+draw from the same seeded generator, and torch's generator (dropout) is seeded from it too, so a
+(seed, robot, round) triple fixes the run.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ..data.augment import AugmentConfig, augment_batch
+from ..models import GraspModel
+from .data import GraspData
+from .messages import State
+
+OPTIMIZERS = ("sgd", "adam")
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    epochs: int  # local epochs E per round
+    batch_size: int
+    optimizer: str  # sgd | adam
+    lr: float
+    momentum: float  # SGD momentum (the paper: 0.9)
+    weight_decay: float
+    augment: AugmentConfig
+
+
+@dataclass
+class TrainResult:
+    state: State
+    optimizer_state: dict
+    n_steps: int
+    mean_loss: float
+
+
+def make_optimizer(params, kind: str, lr: float, momentum: float = 0.0, weight_decay: float = 0.0) -> torch.optim.Optimizer:
+    if kind == "sgd":
+        return torch.optim.SGD(params, lr=lr, momentum=momentum, weight_decay=weight_decay)
+    if kind == "adam":
+        return torch.optim.Adam(params, lr=lr, weight_decay=weight_decay)
+    raise ValueError(f"unknown optimizer {kind!r}; known: {OPTIMIZERS}")
+
+
+def batches(n: int, batch_size: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """One epoch of mini-batch index arrays over ``n`` items (last single item merged)."""
+    order = rng.permutation(n)
+    out = [order[i : i + batch_size] for i in range(0, n, batch_size)]
+    if len(out) > 1 and len(out[-1]) == 1:
+        out[-2] = np.concatenate([out[-2], out.pop()])
+    return out
+
+
+def fednova_normalizer(n_steps: int, cfg: TrainConfig) -> float:
+    """FedNova's ||a_i||_1 (Wang et al. 2020): tau for plain SGD (and, by our choice, for Adam);
+    with momentum rho, a_i = sum_{k=1..tau} (1 - rho^k) / (1 - rho) (the reference code's
+    accumulated ``local_counter``)."""
+    rho = cfg.momentum if cfg.optimizer == "sgd" else 0.0
+    if rho == 0.0:
+        return float(n_steps)
+    k = np.arange(1, n_steps + 1)
+    return float(np.sum((1.0 - rho**k) / (1.0 - rho)))
+
+
+def local_train(
+    model: GraspModel,
+    state: State,
+    data: GraspData,
+    cfg: TrainConfig,
+    rng: np.random.Generator,
+    epochs: int | None = None,
+    prox_mu: float = 0.0,
+    optimizer_state: dict | None = None,
+) -> TrainResult:
+    """Train ``model`` from ``state`` on ``data`` for ``epochs`` (default ``cfg.epochs``).
+
+    Args:
+        prox_mu: FedProx's proximal coefficient: adds ``mu / 2 * ||w - w_start||^2`` to the loss.
+        optimizer_state: resume an optimiser (central training and lone robots keep theirs);
+            federated robots start a fresh optimiser every round.
+
+    Returns:
+        the trained state (cloned), the optimiser state, step count and mean batch loss.
+    """
+    model.load_state_dict(state)
+    model.train()
+    torch.manual_seed(int(rng.integers(2**62)))
+    params = list(model.parameters())
+    opt = make_optimizer(params, cfg.optimizer, cfg.lr, cfg.momentum, cfg.weight_decay)
+    if optimizer_state is not None:
+        opt.load_state_dict(optimizer_state)
+    anchor = [p.detach().clone() for p in params] if prox_mu > 0 else None
+    steps, loss_sum = 0, 0.0
+    for _ in range(cfg.epochs if epochs is None else epochs):
+        for idx in batches(len(data), cfg.batch_size, rng):
+            x, rects = augment_batch(data.inputs[torch.from_numpy(idx)], data.rectangles[idx], cfg.augment, rng)
+            loss = model.loss(model(x), model.targets(rects, rng))
+            loss_sum += float(loss.detach())
+            if anchor is not None:
+                loss = loss + 0.5 * prox_mu * sum(((p - a) ** 2).sum() for p, a in zip(params, anchor))
+            opt.zero_grad(set_to_none=True)
+            loss.backward()
+            opt.step()
+            steps += 1
+    trained = {k: v.detach().clone() for k, v in model.state_dict().items()}
+    return TrainResult(trained, opt.state_dict(), steps, loss_sum / max(steps, 1))

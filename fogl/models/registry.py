@@ -1,0 +1,32 @@
+"""Models by name: ``build_model(ModelConfig(name="grconvnet", ...))``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .base import GraspModel
+
+MODEL_NAMES = ("grconvnet", "alexnet", "resnet50")
+
+
+@dataclass(frozen=True)
+class ModelConfig:
+    name: str
+    image_size: int
+    channel_size: int = 32  # GR-ConvNet width (32 in the paper)
+    dropout: float = 0.0  # GR-ConvNet dropout before the heads
+    regressor_input_px: int = 64  # AlexNet / ResNet-50 input resolution
+    quality_sigma_px: float = 1.0  # Gaussian sigma on the quality map when decoding
+    jaw_ratio: float = 0.5  # decoded jaw size as a fraction of the opening
+
+
+def build_model(cfg: ModelConfig) -> GraspModel:
+    if cfg.name == "grconvnet":
+        from .grconvnet import GRConvNet
+
+        return GRConvNet(cfg.image_size, cfg.channel_size, cfg.dropout, quality_sigma_px=cfg.quality_sigma_px, jaw_ratio=cfg.jaw_ratio)
+    if cfg.name in ("alexnet", "resnet50"):
+        from .regressors import GraspRegressor
+
+        return GraspRegressor(cfg.name, cfg.image_size, cfg.regressor_input_px, cfg.jaw_ratio)
+    raise ValueError(f"unknown model {cfg.name!r}; known: {', '.join(MODEL_NAMES)}")
