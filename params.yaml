@@ -1,7 +1,13 @@
 # Every knob of the pipeline. Stages read only their own sections (see dvc.yaml).
 
 seed: 0          # master seed: every random draw (Python, NumPy, torch, each robot) derives from it
-r: 1.0           # focus experiment: non-IID ratio (0 = IID, 1.0 = each robot holds only its category)
+
+# The focus experiment (dvc exp run -S r=0.75 ...): one base algorithm and FOGL on top of it.
+r: 1.0               # non-IID ratio (0 = IID, 1.0 = each robot holds only its category)
+algorithm: fedavg    # fedavg | fedprox | fednova | feddistill | feddf
+scenario: none       # data on the server: none | cornell (its "others") | jacquard
+backbone: grconvnet  # grconvnet | alexnet | resnet50
+init: scratch        # scratch | cornell | jacquard (pretrained on the server's set)
 
 data:
   # Cornell-layout folder the pipeline reads. The default is the synthetic benchmark written by the
@@ -19,10 +25,61 @@ generate:
 
 prepare:
   size_px: 32              # working resolution (paper scale: 224)
-  cornell_crop_px: 240     # square crop around the grasps in the 640x480 image (paper scale: 300)
+  cornell_crop_px: 200     # square crop around the grasps in the 640x480 image (paper scale: 300)
   jacquard_crop_px: 512    # in the 1024x1024 Jacquard image
 
 partition:
   n_robots: 20
   test_fraction: 0.2
   val_fraction: 0.1
+
+model:
+  channel_size: 8          # GR-ConvNet width (paper: 32)
+  dropout: 0.0             # before GR-ConvNet's heads
+  regressor_input_px: 64   # AlexNet / ResNet-50 input size (torchvision's AlexNet needs >= 63)
+  quality_sigma_px: 1.0    # Gaussian filter on the quality map when decoding (paper scale: 2.0)
+  jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)
+
+train:
+  rounds: 10               # communication rounds R (paper: 50)
+  local_epochs: 2          # local epochs E per round (paper: 5)
+  batch_size: 4
+  optimizer: adam          # adam | sgd
+  lr: 0.002
+  lr_decay: 0.8            # learning rate x this every round
+  momentum: 0.9            # SGD only
+  weight_decay: 0.0
+  evaluate_every: 1        # test accuracy every k rounds (and at the last)
+  augment:
+    rotation_deg: 180
+    zoom_min: 0.9
+    zoom_max: 1.15
+    shift_px: 2            # random crop: shifts in working pixels
+
+fedprox:
+  mu: 0.01
+
+distill:                   # FedDF / FedDistill on the server's auxiliary set
+  steps: 4
+  batch_size: 16
+  lr: 0.001
+  gt_weight: 1.0           # FedDistill: weight of the ground-truth loss
+
+server:
+  aux_copies: 6            # the Cornell "others" set is augmented x6 (168 -> 1008 images)
+
+fogl:
+  beta: 10                 # elimination patience (percentage points), eq. (2)
+  gamma: 3                 # Step 1 ends after the same clustering gamma rounds in a row
+  step1_max_rounds: 6
+  bandwidth: null          # mean-shift bandwidth (points); null = estimate
+  bandwidth_quantile: 0.3
+  aux_margin: 10           # eliminate models this many points below the mean on the server set
+  aux_chunks: 4            # auxiliary profile: accuracy on this many chunks of the server set
+  ensemble: uniform        # uniform | size
+
+pretrain:
+  epochs: 10               # Exp 4: central training on the server's set before federating
+
+compute:
+  torch_threads: 1         # per worker process

@@ -147,3 +147,88 @@ class PartitionConfig:
             s.get("val_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),
             robot_categories,
         )
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Everything one simulated run needs, from params.yaml (sections partition, model, train,
+    fedprox, distill, server, fogl, pretrain, compute)."""
+
+    seed: int
+    partition: PartitionConfig
+    model: "ModelConfig"
+    train: "TrainConfig"
+    rounds: int
+    evaluate_every: int
+    prox_mu: float
+    distill: "DistillConfig"
+    aux_copies: int
+    fogl: "FoglConfig"
+    pretrain_epochs: int
+    torch_threads: int
+
+    @classmethod
+    def from_params(cls, p: Params) -> "Settings":
+        from .data.augment import AugmentConfig
+        from .federated.server import DistillConfig
+        from .federated.training import OPTIMIZERS, TrainConfig
+        from .method.fogl import ENSEMBLE_WEIGHTS, FoglConfig
+        from .models import MODEL_NAMES, ModelConfig
+
+        m, t, a = p.section("model"), p.section("train"), p.section("train").section("augment")
+        d, f = p.section("distill"), p.section("fogl")
+        model = ModelConfig(
+            name=p.get("backbone", str, choices=MODEL_NAMES),
+            image_size=p.section("prepare").get("size_px", int, low=8),
+            channel_size=m.get("channel_size", int, low=1),
+            dropout=m.get("dropout", float, low=0.0, high=1.0, high_open=True),
+            regressor_input_px=m.get("regressor_input_px", int, low=8),
+            quality_sigma_px=m.get("quality_sigma_px", float, low=0.0),
+            jaw_ratio=m.get("jaw_ratio", float, low=0.0, low_open=True),
+        )
+        augment = AugmentConfig(
+            a.get("rotation_deg", float, low=0.0, high=180.0),
+            a.get("zoom_min", float, low=0.0, low_open=True),
+            a.get("zoom_max", float, low=0.0, low_open=True),
+            a.get("shift_px", float, low=0.0),
+        )
+        if augment.zoom_min > augment.zoom_max:
+            raise ConfigError(f"{p.source}: train.augment.zoom_min = {augment.zoom_min} exceeds zoom_max = {augment.zoom_max}")
+        train = TrainConfig(
+            epochs=t.get("local_epochs", int, low=1),
+            batch_size=t.get("batch_size", int, low=2),
+            optimizer=t.get("optimizer", str, choices=OPTIMIZERS),
+            lr=t.get("lr", float, low=0.0, low_open=True),
+            momentum=t.get("momentum", float, low=0.0, high=1.0, high_open=True),
+            weight_decay=t.get("weight_decay", float, low=0.0),
+            augment=augment,
+            lr_decay=t.get("lr_decay", float, low=0.0, high=1.0, low_open=True),
+        )
+        bandwidth = f.get("bandwidth", object, default=None)
+        if bandwidth is not None and (isinstance(bandwidth, bool) or not isinstance(bandwidth, (int, float)) or bandwidth <= 0):
+            raise ConfigError(f"{p.source}: fogl.bandwidth = {bandwidth!r} must be a positive number or null (estimate)")
+        fogl = FoglConfig(
+            beta=f.get("beta", float, low=0.0),
+            gamma=f.get("gamma", int, low=1),
+            step1_max_rounds=f.get("step1_max_rounds", int, low=1),
+            bandwidth=None if bandwidth is None else float(bandwidth),
+            bandwidth_quantile=f.get("bandwidth_quantile", float, low=0.0, high=1.0, low_open=True),
+            aux_margin=f.get("aux_margin", float, low=0.0),
+            aux_chunks=f.get("aux_chunks", int, low=1),
+            ensemble=f.get("ensemble", str, choices=ENSEMBLE_WEIGHTS),
+        )
+        distill = DistillConfig(d.get("steps", int, low=0), d.get("batch_size", int, low=2), d.get("lr", float, low=0.0, low_open=True), d.get("gt_weight", float, low=0.0))
+        return cls(
+            seed=p.get("seed", int, low=0),
+            partition=PartitionConfig.from_params(p),
+            model=model,
+            train=train,
+            rounds=t.get("rounds", int, low=1),
+            evaluate_every=t.get("evaluate_every", int, low=1),
+            prox_mu=p.section("fedprox").get("mu", float, low=0.0),
+            distill=distill,
+            aux_copies=p.section("server").get("aux_copies", int, low=1),
+            fogl=fogl,
+            pretrain_epochs=p.section("pretrain").get("epochs", int, low=1),
+            torch_threads=p.section("compute").get("torch_threads", int, low=1),
+        )

@@ -64,7 +64,7 @@ def build_environment(
         raise ValueError(f"unknown scenario {scenario!r}; known: {SCENARIOS}")
     everything = GraspData.from_prepared(cornell)
     robots = [
-        Robot(r["robot"], everything.subset(r["train"]), everything.subset(r["validation"]), train_cfg, seed)
+        Robot(r["robot"], everything.subset(r["train"]), everything.subset(r["validation"]), train_cfg, seed, r["dominant_category"])
         for r in partition["robots"]
     ]
     aux = None

@@ -103,12 +103,22 @@ def _across_axis(rng, xs, width, y=0.0, axis=0.0):
     return [_grasp(rng, x, y + rng.normal(0, 1.5), axis + math.pi / 2 + rng.normal(0, 0.06), _opening(rng, width)) for x in xs]
 
 
+def _along_axis(rng, ys, length, axis=0.0):
+    """Grasps whose opening runs along a part's main axis (end to end), at offsets ``ys`` across it."""
+    return [_grasp(rng, rng.normal(0, 1.5), y, axis + rng.normal(0, 0.06), _opening(rng, length, (1.08, 1.18))) for y in ys]
+
+
 def _positions(rng, lo, hi, n):
     return np.sort(rng.uniform(lo, hi, n))
 
 
 def _n_grasps(rng):
     return int(rng.integers(3, 7))
+
+
+def _n_rim_grasps(rng):
+    # rims are grasped anywhere around: more positives, so the valid region is a near-continuous ring
+    return int(rng.integers(6, 9))
 
 
 # Colour families (RGB)
@@ -132,14 +142,15 @@ def build_bottle(rng, style):
 
 
 def build_box(rng, style):
-    L, W = rng.uniform(110, 165), rng.uniform(70, 105)
+    L, W = rng.uniform(95, 135), rng.uniform(70, 95)
     c = _palette(rng, style["colour"])
     h = rng.uniform(0.04, 0.08)
     parts = [
         Part("rect", 0, 0, L / 2, W / 2, c, h),
         Part("rect", rng.uniform(-0.1, 0.1) * L, 0, 0.25 * L, 0.3 * W, _palette(rng, _pick(rng, BRIGHT)), h),
     ]
-    return ObjectModel(parts, _across_axis(rng, _positions(rng, -0.25 * L, 0.25 * L, _n_grasps(rng)), W), symmetric=True)
+    # grasped end to end, along its length
+    return ObjectModel(parts, _along_axis(rng, _positions(rng, -0.3 * W, 0.3 * W, _n_grasps(rng)), L), symmetric=True)
 
 
 def build_cooking(rng, style):
@@ -172,8 +183,7 @@ def build_cup(rng, style):
     ]
     if style["name"] in ("Mug",) or rng.random() < 0.3:
         parts.append(Part("ring", R + 9, 0, 15, 8, c, h * 0.8))
-    n = _n_grasps(rng)
-    return ObjectModel(parts, _rim_grasps(rng, R - t / 2, n))
+    return ObjectModel(parts, _rim_grasps(rng, R - t / 2, _n_rim_grasps(rng)))
 
 
 def build_fruit(rng, style):
@@ -208,7 +218,7 @@ def build_shaver(rng, style):
 
 
 def build_snack(rng, style):
-    L, W = rng.uniform(120, 160), rng.uniform(40, 58)
+    L, W = rng.uniform(90, 120), rng.uniform(40, 55)
     c = _palette(rng, style["colour"])
     h = rng.uniform(0.015, 0.025)
     crimp = tuple(int(v * 0.7) for v in c)
@@ -218,7 +228,8 @@ def build_snack(rng, style):
         Part("rect", -L / 2 + 4, 0, 5, W / 2 + 2, crimp, h * 0.3),
         Part("rect", L / 2 - 4, 0, 5, W / 2 + 2, crimp, h * 0.3),
     ]
-    return ObjectModel(parts, _across_axis(rng, _positions(rng, -0.18 * L, 0.18 * L, _n_grasps(rng)), W), symmetric=True)
+    # pinched at the crimped ends, along its length
+    return ObjectModel(parts, _along_axis(rng, _positions(rng, -0.25 * W, 0.25 * W, _n_grasps(rng)), L), symmetric=True)
 
 
 def build_sponge(rng, style):
@@ -275,7 +286,7 @@ def build_cap(rng, style):
     if style["name"] == "Straw_Hat":
         brim = Part("ellipse", 0, 0, R + 28, R + 28, tuple(int(v * 0.9) for v in c), 0.012)
         parts = [brim, Part("ellipse", 0, 0, R * 0.75, R * 0.75, c, h, "dome")]
-        return ObjectModel(parts, _rim_grasps(rng, R + 16, _n_grasps(rng), (44, 52)))
+        return ObjectModel(parts, _rim_grasps(rng, R + 16, _n_rim_grasps(rng), (44, 52)))
     visor = np.array([[R * 0.55, -0.75 * R], [R + 40, -0.45 * R], [R + 48, 0], [R + 40, 0.45 * R], [R * 0.55, 0.75 * R]])
     parts = [Part("poly", 0, 0, 0, 0, tuple(int(v * 0.8) for v in c), 0.012, points=visor), Part("ellipse", 0, 0, R, R, c, h, "dome")]
     grasps = [_grasp(rng, R + rng.uniform(12, 28), y, math.pi / 2 + rng.normal(0, 0.08), rng.uniform(46, 56)) for y in rng.uniform(-0.3 * R, 0.3 * R, _n_grasps(rng))]
@@ -283,7 +294,7 @@ def build_cap(rng, style):
 
 
 def build_electronics(rng, style):
-    L, W = rng.uniform(100, 145), rng.uniform(50, 72)
+    L, W = rng.uniform(95, 135), rng.uniform(50, 70)
     body = _palette(rng, _pick(rng, DARK), 15)
     h = rng.uniform(0.015, 0.03)
     parts = [
@@ -291,7 +302,8 @@ def build_electronics(rng, style):
         Part("rect", -0.12 * L, 0, 0.3 * L, 0.38 * W, _palette(rng, (40, 60, 90), 15), h * 1.02),
         Part("ellipse", 0.33 * L, 0, 0.07 * L, 0.07 * L, _palette(rng, (200, 200, 205), 15), h * 1.04),
     ]
-    return ObjectModel(parts, _across_axis(rng, _positions(rng, -0.25 * L, 0.25 * L, _n_grasps(rng)), W))
+    # held end to end, along its length
+    return ObjectModel(parts, _along_axis(rng, _positions(rng, -0.3 * W, 0.3 * W, _n_grasps(rng)), L))
 
 
 def build_glasses(rng, style):
@@ -331,8 +343,8 @@ def build_lock(rng, style):
         Part("rect", 0, 0, hl, hw, body, h),
         Part("ellipse", hl * 0.3, 0, 3, 3, (60, 60, 60), h * 1.01),
     ]
-    grasps = [_grasp(rng, rng.uniform(-0.3, 0.4) * hl, rng.normal(0, 1.5), math.pi / 2 + rng.normal(0, 0.06), _opening(rng, 2 * hw)) for _ in range(_n_grasps(rng))]
-    return ObjectModel(parts, grasps)
+    # squeezed from the shackle side to the bottom, along the body
+    return ObjectModel(parts, _along_axis(rng, _positions(rng, -0.4 * hw, 0.4 * hw, _n_grasps(rng)), 2 * hl))
 
 
 def build_pen(rng, style):
@@ -368,8 +380,7 @@ def build_tape(rng, style):
     c = _palette(rng, style["colour"])
     h = rng.uniform(0.03, 0.05)
     parts = [Part("ring", 0, 0, R, r, c, h), Part("ring", 0, 0, r + 3, r, tuple(int(v * 0.6) for v in c), h * 1.01)]
-    n = _n_grasps(rng)
-    return ObjectModel(parts, _rim_grasps(rng, (R + r) / 2, n, (R - r + 22, R - r + 32)), symmetric=True)
+    return ObjectModel(parts, _rim_grasps(rng, (R + r) / 2, _n_rim_grasps(rng), (R - r + 22, R - r + 32)), symmetric=True)
 
 
 def build_tools(rng, style):

@@ -27,7 +27,7 @@ def train_oracle(model: GraspModel, robots: Sequence[Robot], start_state: State,
     steps = range(rounds)
     for t in progress(steps) if progress else steps:
         rng = np.random.default_rng(np.random.SeedSequence([seed, _STREAM_ORACLE, t]))
-        result = local_train(model, state, data, cfg, rng, optimizer_state=opt_state)
+        result = local_train(model, state, data, cfg, rng, optimizer_state=opt_state, round_idx=t)
         state, opt_state = result.state, result.optimizer_state
         acc = accuracy(model, state, test) if t == rounds - 1 or (t + 1) % evaluate_every == 0 else None
         history.append(RoundRecord(t, acc, result.mean_loss, 0, 0))
@@ -44,7 +44,7 @@ def train_ensemble(model: GraspModel, robots: Sequence[Robot], start_state: Stat
     for t in progress(steps) if progress else steps:
         losses = []
         for k, robot in enumerate(robots):
-            result = local_train(model, states[k], robot.train_data, robot.cfg, robot.rng(t), optimizer_state=opt_states[k])
+            result = local_train(model, states[k], robot.train_data, robot.cfg, robot.rng(t), optimizer_state=opt_states[k], round_idx=t)
             states[k], opt_states[k] = result.state, result.optimizer_state
             losses.append(result.mean_loss)
         acc = ensemble_accuracy(model, states, test) if t == rounds - 1 or (t + 1) % evaluate_every == 0 else None

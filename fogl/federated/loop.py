@@ -8,6 +8,7 @@ from typing import Sequence
 from ..models import GraspModel
 from .algorithms import Strategy
 from .data import GraspData
+from .cohort import train_robots
 from .evaluation import accuracy
 from .messages import LocalUpdate, State, state_bytes
 from .robot import Robot
@@ -65,20 +66,23 @@ def run_rounds(
     hooks: Sequence[RoundHook] = (),
     round_offset: int = 0,
     progress=None,
+    cohort: bool = True,
 ) -> FederationResult:
     """Run ``rounds`` communication rounds of ``strategy`` over ``robots``.
 
     Each round: every robot trains the global model locally (E epochs), the hooks see the updates,
     the strategy aggregates them into the next global model, and the global model's test accuracy
-    is recorded every ``evaluate_every`` rounds and at the last round. ``round_offset`` numbers the
-    rounds (and seeds the robots) after an earlier run, e.g. Step 2 after Step 1.
+    is recorded every ``evaluate_every`` rounds and at the last round (``0``: never). ``round_offset`` numbers the
+    rounds (and seeds the robots) after an earlier run, e.g. Step 2 after Step 1. ``cohort``
+    lets the simulator train all robots in one stacked network (same results, see
+    :mod:`fogl.federated.cohort`).
     """
     state = start_state
     history: list[RoundRecord] = []
     steps = range(rounds)
     for t in progress(steps) if progress else steps:
         round_idx = round_offset + t
-        updates = [robot.train(model, state, round_idx, strategy.prox_mu) for robot in robots]
+        updates = train_robots(model, robots, state, round_idx, strategy.prox_mu, cohort)
         mean_loss = sum(u.mean_loss for u in updates) / len(updates)
         for hook in hooks:
             updates = hook.before_aggregate(round_idx, state, updates)
@@ -91,7 +95,8 @@ def run_rounds(
             extra.update(hook.round_extra())
         state = strategy.aggregate(state, updates, server, round_idx)
         last = t == rounds - 1 or any(h.finished for h in hooks)
-        acc = accuracy(model, state, test) if last or (t + 1) % evaluate_every == 0 else None
+        evaluate = evaluate_every > 0 and (last or (t + 1) % evaluate_every == 0)
+        acc = accuracy(model, state, test) if evaluate else None
         history.append(RoundRecord(round_idx, acc, mean_loss, down, up, extra))
         if any(h.finished for h in hooks):
             break

@@ -17,8 +17,9 @@ _STREAM_ROBOT = 101
 
 
 class Robot:
-    def __init__(self, robot_id: int, train: GraspData, validation: GraspData, cfg: TrainConfig, seed: int):
+    def __init__(self, robot_id: int, train: GraspData, validation: GraspData, cfg: TrainConfig, seed: int, dominant: str = ""):
         self.id = robot_id
+        self.dominant = dominant  # the robot's dominant category (for reports; training never reads it)
         self.train_data = train
         self.validation = validation
         self.cfg = cfg
@@ -29,7 +30,7 @@ class Robot:
 
     def train(self, model: GraspModel, global_state: State, round_idx: int, prox_mu: float = 0.0) -> LocalUpdate:
         """Train the received global model for E local epochs (fresh optimiser each round)."""
-        result = local_train(model, global_state, self.train_data, self.cfg, self.rng(round_idx), prox_mu=prox_mu)
+        result = local_train(model, global_state, self.train_data, self.cfg, self.rng(round_idx), prox_mu=prox_mu, round_idx=round_idx)
         return LocalUpdate(self.id, result.state, len(self.train_data), result.n_steps, fednova_normalizer(result.n_steps, self.cfg), result.mean_loss)
 
     def evaluate(self, model: GraspModel, request: EvaluationRequest) -> EvaluationReport:

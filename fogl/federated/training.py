@@ -1,7 +1,7 @@
 """Local training: the one loop every robot (and central training) runs.
 
-Mini-batches are drawn from a seeded permutation each epoch; a final batch of a single image is
-merged into the previous one (BatchNorm needs two). Augmentation and regression-target choices
+Mini-batches are drawn from a seeded permutation each epoch, all of the same size (see
+:func:`batches`). Augmentation and regression-target choices
 draw from the same seeded generator, and torch's generator (dropout) is seeded from it too, so a
 (seed, robot, round) triple fixes the run.
 """
@@ -30,6 +30,10 @@ class TrainConfig:
     momentum: float  # SGD momentum (the paper: 0.9)
     weight_decay: float
     augment: AugmentConfig
+    lr_decay: float = 1.0  # learning rate multiplied by this every communication round
+
+    def lr_at(self, round_idx: int) -> float:
+        return self.lr * self.lr_decay**round_idx
 
 
 @dataclass
@@ -41,21 +45,23 @@ class TrainResult:
 
 
 def make_optimizer(params, kind: str, lr: float, momentum: float = 0.0, weight_decay: float = 0.0) -> torch.optim.Optimizer:
+    # foreach: one fused update over all tensors (the per-tensor loop costs ~10% of a CPU step)
     if kind == "sgd":
-        return torch.optim.SGD(params, lr=lr, momentum=momentum, weight_decay=weight_decay)
+        return torch.optim.SGD(params, lr=lr, momentum=momentum, weight_decay=weight_decay, foreach=True)
     if kind == "adam":
-        return torch.optim.Adam(params, lr=lr, weight_decay=weight_decay)
+        return torch.optim.Adam(params, lr=lr, weight_decay=weight_decay, foreach=True)
     raise ValueError(f"unknown optimizer {kind!r}; known: {OPTIMIZERS}")
 
 
 def batches(n: int, batch_size: int, rng: np.random.Generator) -> list[np.ndarray]:
-    """One epoch of mini-batch index arrays over ``n`` items (last single item merged)."""
+    """One epoch of mini-batch indices over ``n`` items: ``ceil(n / B)`` batches of exactly ``B``
+    (the last one completed with the first items of the epoch's permutation), or one batch of all
+    ``n`` when ``n <= B``. Equal batch sizes let every robot's step run in one stacked computation."""
     order = rng.permutation(n)
-    out = [order[i : i + batch_size] for i in range(0, n, batch_size)]
-    if len(out) > 1 and len(out[-1]) == 1:
-        last = out.pop()
-        out[-1] = np.concatenate([out[-1], last])
-    return out
+    if n <= batch_size:
+        return [order]
+    k = -(-n // batch_size)
+    return list(np.concatenate([order, order[: k * batch_size - n]]).reshape(k, batch_size))
 
 
 def fednova_normalizer(n_steps: int, cfg: TrainConfig) -> float:
@@ -78,6 +84,7 @@ def local_train(
     epochs: int | None = None,
     prox_mu: float = 0.0,
     optimizer_state: dict | None = None,
+    round_idx: int = 0,
 ) -> TrainResult:
     """Train ``model`` from ``state`` on ``data`` for ``epochs`` (default ``cfg.epochs``).
 
@@ -85,6 +92,7 @@ def local_train(
         prox_mu: FedProx's proximal coefficient: adds ``mu / 2 * ||w - w_start||^2`` to the loss.
         optimizer_state: resume an optimiser (central training and lone robots keep theirs);
             federated robots start a fresh optimiser every round.
+        round_idx: the communication round, which sets the learning rate (``cfg.lr_at``).
 
     Returns:
         the trained state (cloned), the optimiser state, step count and mean batch loss.
@@ -93,9 +101,11 @@ def local_train(
     model.train()
     torch.manual_seed(int(rng.integers(2**62)))
     params = list(model.parameters())
-    opt = make_optimizer(params, cfg.optimizer, cfg.lr, cfg.momentum, cfg.weight_decay)
+    opt = make_optimizer(params, cfg.optimizer, cfg.lr_at(round_idx), cfg.momentum, cfg.weight_decay)
     if optimizer_state is not None:
         opt.load_state_dict(optimizer_state)
+        for group in opt.param_groups:
+            group["lr"] = cfg.lr_at(round_idx)
     anchor = [p.detach().clone() for p in params] if prox_mu > 0 else None
     steps, loss_sum = 0, 0.0
     for _ in range(cfg.epochs if epochs is None else epochs):

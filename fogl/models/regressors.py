@@ -45,7 +45,7 @@ class GraspRegressor(GraspModel):
     def forward(self, x):
         if x.shape[-1] != self.input_px:
             x = F.interpolate(x, size=(self.input_px, self.input_px), mode="bilinear", align_corners=False)
-        return self.net(x)
+        return self.net(x.contiguous(memory_format=torch.channels_last))
 
     def targets(self, rectangles, rng):
         rects = np.asarray(rectangles)

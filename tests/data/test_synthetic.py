@@ -42,7 +42,7 @@ def test_rendering_is_deterministic():
 def test_every_category_renders_a_graspable_object(plan):
     img = render_cornell_image(plan, seed=0)
     assert img["rgb"].shape == (480, 640, 3) and img["depth"].shape == (480, 640)
-    assert 3 <= len(img["positives"]) <= 6
+    assert 3 <= len(img["positives"]) <= 8
     g = rectangles_to_grasps(img["positives"])
     assert (g[:, 3] > 40).all() and (g[:, 3] < 200).all()  # openings in pixels
     # each grasp centre lies on or right next to the object (depth above the table)

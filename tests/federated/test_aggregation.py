@@ -87,10 +87,13 @@ def test_bad_weights():
         weighted_average(states([[1.0]]), [0])
 
 
-def test_batches_cover_every_item_once_and_never_leave_a_single_image():
+def test_batches_cover_every_item_with_equal_sizes():
     from fogl.federated.training import batches
 
     for n in range(2, 30):
         out = batches(n, 4, np.random.default_rng(n))
-        assert sorted(np.concatenate(out).tolist()) == list(range(n))
-        assert min(len(b) for b in out) >= 2
+        flat = np.concatenate(out).tolist()
+        assert set(flat) == set(range(n))
+        assert len(out) == max(1, -(-n // 4))
+        assert {len(b) for b in out} == {min(n, 4)}
+        assert len(flat) - n == (len(out) * 4 - n if n > 4 else 0)  # the repeats complete the last batch

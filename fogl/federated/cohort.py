@@ -1,0 +1,166 @@
+"""Cohort training: all robots of a round train in one stacked GR-ConvNet (simulator fast path).
+
+Each robot's local training is exactly :func:`fogl.federated.training.local_train` — the same
+seeded batches, augmentation draws and optimiser maths (Adam with per-robot step counts, SGD with
+momentum, FedProx's proximal term) — but the robots' forward and backward passes run as one
+grouped-convolution network (:meth:`GRConvNet.stacked`), so a round costs a few large tensor
+operations instead of many tiny ones. Robots are ordered by batches per epoch; at every step the
+still-active robots form a prefix of the stack, so finished robots simply drop off the end.
+
+The results equal the per-robot loop up to floating-point rounding (tests/federated/test_cohort.py).
+It applies to GR-ConvNet without dropout and robots holding at least one batch of images;
+:func:`can_train_together` says when, and :func:`train_robots` falls back to the loop otherwise.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+from torch.func import functional_call
+
+from ..data.augment import random_affines, warp_images
+from ..grasp import transform_rectangles
+from ..models.grconvnet import GRConvNet
+from .messages import LocalUpdate, State
+from .robot import Robot
+from .training import TrainConfig, batches, fednova_normalizer
+
+ADAM_BETAS = (0.9, 0.999)  # torch.optim.Adam's defaults, as the per-robot loop uses
+ADAM_EPS = 1e-8
+
+
+def can_train_together(model, robots: Sequence[Robot], cfg: TrainConfig) -> bool:
+    return (
+        isinstance(model, GRConvNet)
+        and model.groups == 1
+        and model.dropout_p == 0
+        and len(robots) > 1
+        and all(len(r.train_data) >= cfg.batch_size for r in robots)
+    )
+
+
+def train_robots(model, robots: Sequence[Robot], global_state: State, round_idx: int, prox_mu: float, cohort: bool = True) -> list[LocalUpdate]:
+    """Every robot's local update for one round (stacked when possible, else one by one)."""
+    cfg = robots[0].cfg
+    if cohort and can_train_together(model, robots, cfg):
+        return train_cohort(model, robots, global_state, round_idx, prox_mu)
+    return [robot.train(model, global_state, round_idx, prox_mu) for robot in robots]
+
+
+def _stack_cache(model: GRConvNet) -> dict[int, GRConvNet]:
+    if not hasattr(model, "_stacks"):
+        model._stacks = {}
+    return model._stacks
+
+
+def _stack(model: GRConvNet, n: int) -> GRConvNet:
+    cache = _stack_cache(model)
+    if n not in cache:
+        cache[n] = model.stacked(n).train()
+    return cache[n]
+
+
+def train_cohort(model: GRConvNet, robots: Sequence[Robot], global_state: State, round_idx: int, prox_mu: float) -> list[LocalUpdate]:
+    cfg: TrainConfig = robots[0].cfg
+    b = cfg.batch_size
+    rngs = [r.rng(round_idx) for r in robots]
+    for rng in rngs:
+        rng.integers(2**62)  # local_train's torch seed draw: keeps every robot's stream identical
+    per_epoch = [math.ceil(len(r.train_data) / b) for r in robots]
+    order = sorted(range(len(robots)), key=lambda k: (-per_epoch[k], k))  # active robots = a prefix
+    n = len(robots)
+    names = {name for name, _ in model.named_parameters()}
+    params = {k: _stacked(v, n).requires_grad_(True) for k, v in global_state.items() if k in names}
+    buffers = {k: _stacked(v, n) for k, v in global_state.items() if v.dim() > 0 and k not in names}
+    rows = {k: v.shape[0] // n for k, v in {**params, **buffers}.items()}
+    anchor = {k: v.detach().clone() for k, v in params.items()} if prox_mu > 0 else None
+    exp_avg = {k: torch.zeros_like(v) for k, v in params.items()}
+    exp_avg_sq = {k: torch.zeros_like(v) for k, v in params.items()} if cfg.optimizer == "adam" else None
+    steps = np.zeros(n)  # per position in `order`
+    loss_sums = np.zeros(n)
+    lr = cfg.lr_at(round_idx)
+    size = model.image_size
+    for _ in range(cfg.epochs):
+        plans = {k: batches(len(robots[k].train_data), b, rngs[k]) for k in range(n)}
+        for s in range(max(per_epoch)):
+            m = sum(1 for k in order if per_epoch[k] > s)
+            active = order[:m]
+            inputs, rects, matrices = [], [], []
+            for k in active:
+                data, idx = robots[k].train_data, plans[k][s]
+                inputs.append(data.inputs[torch.from_numpy(idx)])
+                rects.append(data.rectangles[idx])
+                if cfg.augment.enabled:
+                    matrices.append(random_affines(b, size, cfg.augment, rngs[k]))
+            x = torch.cat(inputs)
+            g = max(r.shape[1] for r in rects)
+            r_all = np.concatenate([np.pad(r, ((0, 0), (0, g - r.shape[1]), (0, 0), (0, 0)), constant_values=np.nan) for r in rects])
+            if matrices:
+                mats = np.concatenate(matrices)
+                x = warp_images(x, mats)
+                r_all = np.stack([transform_rectangles(r, mm) for r, mm in zip(r_all, mats)]).astype(np.float32)
+            y = model.targets(r_all)
+            # (m * B, 4, S, S) robot-major -> (B, 4m, S, S) with robot j on channels [4j, 4j + 4)
+            x = x.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
+            y = y.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
+            sub = {k: v[: rows[k] * m] for k, v in params.items()}
+            sub.update({k: v[: rows[k] * m] for k, v in buffers.items()})
+            out = functional_call(_stack(model, m), sub, (x,))
+            per_robot = F.smooth_l1_loss(out, y, reduction="none").view(b, m, 4, size, size).mean(dim=(0, 3, 4)).sum(dim=1)
+            loss = per_robot.sum()
+            if anchor is not None:
+                loss = loss + 0.5 * prox_mu * sum(((sub[k] - anchor[k][: rows[k] * m]) ** 2).sum() for k in params)
+            grads = torch.autograd.grad(loss, [params[k] for k in params])
+            steps[:m] += 1
+            loss_sums[:m] += per_robot.detach().double().numpy()
+            with torch.no_grad():
+                _optimizer_step(cfg, params, grads, exp_avg, exp_avg_sq, steps, rows, m, lr)
+    updates: list[LocalUpdate] = [None] * n  # type: ignore[list-item]
+    for pos, k in enumerate(order):
+        state = {}
+        for key, ref in global_state.items():
+            if key in params:
+                state[key] = params[key].detach()[pos * rows[key] : (pos + 1) * rows[key]].clone()
+            elif key in buffers:
+                state[key] = buffers[key][pos * rows[key] : (pos + 1) * rows[key]].clone()
+            else:  # BatchNorm's num_batches_tracked: one increment per training step
+                state[key] = ref + int(steps[pos])
+        updates[k] = LocalUpdate(robots[k].id, state, len(robots[k].train_data), int(steps[pos]), fednova_normalizer(int(steps[pos]), cfg), float(loss_sums[pos] / steps[pos]))
+    return updates
+
+
+def _stacked(t: torch.Tensor, n: int) -> torch.Tensor:
+    """``n`` copies concatenated along dim 0 (channels-last for conv weights, as the model keeps them)."""
+    out = torch.cat([t.detach()] * n).clone()
+    return out.contiguous(memory_format=torch.channels_last) if out.dim() == 4 else out
+
+
+def _optimizer_step(cfg: TrainConfig, params, grads, exp_avg, exp_avg_sq, steps, rows, m, lr) -> None:
+    """One step for the first ``m`` robots of the stack, with torch's Adam / SGD arithmetic."""
+    for (key, p), grad in zip(params.items(), grads):
+        n_rows = rows[key] * m
+        w = p.data[:n_rows]
+        gr = grad[:n_rows]
+        if cfg.weight_decay:
+            gr = gr.add(w, alpha=cfg.weight_decay)
+        if cfg.optimizer == "adam":
+            b1, b2 = ADAM_BETAS
+            t = torch.as_tensor(np.repeat(steps[:m], rows[key]), dtype=w.dtype).view(-1, *([1] * (w.dim() - 1)))
+            mom, sq = exp_avg[key][:n_rows], exp_avg_sq[key][:n_rows]
+            mom.lerp_(gr, 1 - b1)
+            sq.mul_(b2).addcmul_(gr, gr, value=1 - b2)
+            step_size = lr / (1 - b1**t)
+            denom = (sq.sqrt() / torch.sqrt(1 - b2**t)).add_(ADAM_EPS)
+            w.addcdiv_(mom * step_size, denom, value=-1.0)
+        else:  # SGD with momentum (torch: the first step's buffer is the gradient)
+            buf = exp_avg[key][:n_rows]
+            first = torch.as_tensor(np.repeat(steps[:m] == 1, rows[key])).view(-1, *([1] * (w.dim() - 1)))
+            if cfg.momentum:
+                buf.copy_(torch.where(first, gr, buf * cfg.momentum + gr))
+                w.add_(buf, alpha=-lr)
+            else:
+                w.add_(gr, alpha=-lr)

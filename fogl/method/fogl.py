@@ -1,0 +1,261 @@
+"""FOGL and FOGL-l on top of any base algorithm (paper Section III, Fig. 2).
+
+**Step 1** runs the base algorithm's rounds with a :class:`CrossEvaluation` hook. Every round:
+
+1. (FOGL) the server sends the collected local models to every robot under fresh opaque tokens in
+   a fresh random order; each robot scores every model on its validation set; the server maps the
+   tokens back and builds ``M`` (``M[i, j]`` = accuracy % of robot i's model on robot j's set);
+2. (with server data) the server scores each model on its auxiliary set, per chunk; models more
+   than ``aux_margin`` points below the mean are eliminated too;
+3. elimination by eq. (2): slot j aggregates its replacement i's model; models eliminated by the
+   auxiliary rule alone are left out of that round's aggregation;
+4. mean-shift clustering of the non-eliminated robots on their rows of ``M`` (plus their
+   auxiliary profiles; FOGL-l: the profiles alone).
+
+Step 1 ends when the same clustering (eliminated robots included) has been seen ``gamma`` rounds
+in a row, or after ``step1_max_rounds``. **Step 2**: eliminated robots leave; each cluster runs the
+base algorithm from the Step-1 global model for the remaining rounds (KD algorithms distil toward
+their own cluster); clusters advance in lockstep so the ensemble can be scored every round. The
+final model averages the cluster models' raw outputs (optionally weighted by training images).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Sequence
+
+import numpy as np
+
+from ..federated.algorithms import Strategy
+from ..federated.data import GraspData
+from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, raw_outputs
+from ..federated.loop import RoundHook, RoundRecord, run_rounds
+from ..federated.messages import EvaluationReport, EvaluationRequest, LocalUpdate, State, state_bytes
+from ..federated.robot import Robot
+from ..federated.server import Server
+from ..models import GraspModel
+from .clustering import canonical_labels, mean_shift_labels
+from .elimination import eliminate
+
+# Bytes per reported accuracy (float32) in a robot's evaluation report.
+ACCURACY_BYTES = 4
+_STREAM_TOKENS, _STREAM_CHUNKS = 501, 502
+ENSEMBLE_WEIGHTS = ("uniform", "size")
+
+
+@dataclass(frozen=True)
+class FoglConfig:
+    light: bool = False  # FOGL-l: no cross-evaluation, auxiliary profile only
+    beta: float = 10.0  # elimination patience (percentage points), eq. (2)
+    gamma: int = 3  # Step 1 ends after the same clustering gamma rounds in a row
+    step1_max_rounds: int = 10
+    bandwidth: float | None = None  # mean-shift bandwidth (percentage points); None = estimate
+    bandwidth_quantile: float = 0.3
+    aux_margin: float = 10.0  # eliminate models this many points below the mean auxiliary accuracy
+    aux_chunks: int = 4  # auxiliary profile: accuracy on this many fixed chunks of the auxiliary set
+    ensemble: str = "uniform"  # uniform | size (weights = cluster training images)
+
+
+@dataclass
+class Step1Round:
+    """What the server learnt in one Step-1 round (kept in the run's record)."""
+
+    round: int
+    matrix: list | None  # M as nested lists (percent), None for FOGL-l
+    aux_profile: list | None  # (N, chunks) percent, None without server data
+    eliminated: dict  # robot -> replacement (eq. (2)); replacement -1 = auxiliary rule
+    labels: list  # cluster label per robot, -1 = eliminated
+    tokens: list = field(default_factory=list)  # the opaque tokens, in the order sent
+
+
+def evaluate_on_robots(model: GraspModel, robots: Sequence[Robot], request: EvaluationRequest, batched: bool = True) -> list[EvaluationReport]:
+    """Every robot's report on the request's models.
+
+    ``batched=False`` asks each robot in turn (the protocol as a deployment runs it). ``batched``
+    is the simulator's shortcut with the same result: one forward pass per model over all
+    robots' validation images, then each robot's accuracy from its own images only.
+    """
+    if not batched:
+        return [robot.evaluate(model, request) for robot in robots]
+    pooled = GraspData.concat([r.validation for r in robots])
+    bounds = np.cumsum([0] + [len(r.validation) for r in robots])
+    reports = [EvaluationReport(r.id) for r in robots]
+    for token, state in request.models.items():
+        ok = correct_from_outputs(model, raw_outputs(model, state, pooled.inputs), pooled)
+        for k, report in enumerate(reports):
+            report.accuracy[token] = 100.0 * float(ok[bounds[k] : bounds[k + 1]].mean())
+    return reports
+
+
+class StabilityRule:
+    """Step 1's stopping rule: stop once the same clustering has been seen ``gamma`` rounds in a
+    row, or after ``max_rounds`` rounds."""
+
+    def __init__(self, gamma: int, max_rounds: int):
+        if gamma < 1 or max_rounds < 1:
+            raise ValueError(f"gamma and step1_max_rounds must be >= 1, got {gamma} and {max_rounds}")
+        self.gamma, self.max_rounds = gamma, max_rounds
+        self.seen: list[tuple] = []
+        self.streak = 0
+
+    def observe(self, labels) -> bool:
+        """Record one round's (canonical) labels; True when Step 1 is over."""
+        labels = tuple(labels)
+        self.streak = self.streak + 1 if self.seen and self.seen[-1] == labels else 1
+        self.seen.append(labels)
+        return self.streak >= self.gamma or len(self.seen) >= self.max_rounds
+
+
+class CrossEvaluation(RoundHook):
+    """FOGL's Step 1, as a hook of the shared round loop."""
+
+    def __init__(self, cfg: FoglConfig, model: GraspModel, robots: Sequence[Robot], server: Server, aux_eval: GraspData | None, seed: int, batched: bool = True):
+        if cfg.light and aux_eval is None:
+            raise ValueError("FOGL-l needs an auxiliary set on the server")
+        self.cfg, self.model, self.robots, self.server, self.seed = cfg, model, list(robots), server, seed
+        self.aux_eval = aux_eval
+        self.batched = batched
+        self.rounds: list[Step1Round] = []
+        self.stability = StabilityRule(cfg.gamma, cfg.step1_max_rounds)
+        self._finished = False
+        self._comm = (0, 0)
+        if aux_eval is not None:
+            order = np.random.default_rng(np.random.SeedSequence([seed, _STREAM_CHUNKS])).permutation(len(aux_eval))
+            self.chunks = [c for c in np.array_split(order, min(cfg.aux_chunks, len(aux_eval))) if len(c)]
+
+    # -- robots' side of the exchange, through plain messages ---------------------------------
+    def cross_evaluate(self, round_idx: int, updates: Sequence[LocalUpdate]) -> tuple[np.ndarray, list[str]]:
+        """``M`` for this round's local models; each robot sees only tokens, in a fresh order."""
+        rng = np.random.default_rng(np.random.SeedSequence([self.seed, _STREAM_TOKENS, round_idx]))
+        order = rng.permutation(len(updates))
+        tokens = [rng.bytes(8).hex() for _ in order]
+        owner = {token: updates[k].robot for token, k in zip(tokens, order)}
+        request = EvaluationRequest({token: updates[k].state for token, k in zip(tokens, order)})
+        index = {u.robot: n for n, u in enumerate(updates)}
+        m = np.zeros((len(updates), len(updates)))
+        for report in evaluate_on_robots(self.model, self.robots, request, self.batched):
+            for token, acc in report.accuracy.items():
+                m[index[owner[token]], index[report.robot]] = acc
+        n = len(updates)
+        self._comm = (n * n * state_bytes(updates[0].state), n * n * ACCURACY_BYTES)
+        return m, tokens
+
+    def aux_profile(self, updates: Sequence[LocalUpdate]) -> tuple[np.ndarray, np.ndarray]:
+        """Per-chunk auxiliary accuracy (N, chunks) and overall auxiliary accuracy (N,), percent."""
+        profile, overall = [], []
+        for u in updates:
+            ok = correct_from_outputs(self.model, raw_outputs(self.model, u.state, self.aux_eval.inputs), self.aux_eval)
+            profile.append([100.0 * ok[c].mean() for c in self.chunks])
+            overall.append(100.0 * ok.mean())
+        return np.array(profile), np.array(overall)
+
+    # -- the hook -------------------------------------------------------------------------------
+    def before_aggregate(self, round_idx, global_state, updates):
+        cfg = self.cfg
+        self._comm = (0, 0)
+        n = len(updates)
+        m, tokens = (None, []) if cfg.light else self.cross_evaluate(round_idx, updates)
+        eliminated: dict[int, int] = {} if m is None else eliminate(m, cfg.beta)
+        profile = None
+        if self.aux_eval is not None:
+            profile, overall = self.aux_profile(updates)
+            for j in np.flatnonzero(overall < overall.mean() - cfg.aux_margin):
+                eliminated.setdefault(int(j), -1)
+        keep = [k for k in range(n) if k not in eliminated]
+        parts = ([m[keep]] if m is not None else []) + ([profile[keep]] if profile is not None else [])
+        labels = np.full(n, -1)
+        if keep:
+            labels[keep] = mean_shift_labels(np.concatenate(parts, axis=1), cfg.bandwidth, cfg.bandwidth_quantile, self.seed)
+        labels = list(canonical_labels(labels))
+        self._finished = self.stability.observe(labels)
+        self.rounds.append(
+            Step1Round(
+                round_idx,
+                None if m is None else m.round(4).tolist(),
+                None if profile is None else profile.round(4).tolist(),
+                {updates[j].robot: (updates[i].robot if i >= 0 else -1) for j, i in eliminated.items()},
+                labels,
+                tokens,
+            )
+        )
+        # slot j aggregates its replacement's model; auxiliary-only eliminations sit this round out
+        out = []
+        for k, u in enumerate(updates):
+            i = eliminated.get(k)
+            if i is None:
+                out.append(u)
+            elif i >= 0:
+                r = updates[i]
+                out.append(replace(u, state=r.state, n_steps=r.n_steps, normalizer=r.normalizer))
+        return out or list(updates)
+
+    def communication(self):
+        return self._comm
+
+    def round_extra(self):
+        last = self.rounds[-1]
+        return {"clusters": len({l for l in last.labels if l >= 0}), "eliminated": len(last.eliminated)}
+
+    @property
+    def finished(self) -> bool:
+        return self._finished
+
+
+@dataclass
+class FoglResult:
+    history: list[RoundRecord]
+    step1_rounds: int
+    step1: list[Step1Round]
+    clusters: list[list[int]]  # robot ids per cluster (Step 2)
+    eliminated: list[int]
+    cluster_states: list[State]
+    cluster_weights: list[float]
+    global_state: State  # the Step-1 global model
+
+
+def run_fogl(
+    strategy: Strategy,
+    cfg: FoglConfig,
+    model: GraspModel,
+    robots: Sequence[Robot],
+    server: Server,
+    start_state: State,
+    rounds: int,
+    test: GraspData,
+    aux_eval: GraspData | None = None,
+    evaluate_every: int = 1,
+    progress=None,
+) -> FoglResult:
+    """FOGL-X (or FOGL-X-l with ``cfg.light``) for a budget of ``rounds`` communication rounds."""
+    if cfg.ensemble not in ENSEMBLE_WEIGHTS:
+        raise ValueError(f"fogl.ensemble must be one of {ENSEMBLE_WEIGHTS}, got {cfg.ensemble!r}")
+    hook = CrossEvaluation(replace(cfg, step1_max_rounds=min(cfg.step1_max_rounds, rounds)), model, robots, server, aux_eval, server.seed)
+    step1 = run_rounds(strategy, model, robots, server, start_state, rounds, test, evaluate_every, hooks=[hook], progress=progress)
+    t1 = len(step1.history)
+    last = hook.rounds[-1]
+    eliminated = sorted(robots[k].id for k, label in enumerate(last.labels) if label < 0)
+    groups: dict[int, list[Robot]] = {}
+    for robot, label in zip(robots, last.labels):
+        if label >= 0:
+            groups.setdefault(label, []).append(robot)
+    # every robot eliminated (possible only through a domination cycle): keep them all as one cluster
+    clusters = [groups[label] for label in sorted(groups)] or [list(robots)]
+    states = [step1.state for _ in clusters]
+    weights = [float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0 for c in clusters]
+    history = list(step1.history)
+    remaining = rounds - t1
+    steps = range(remaining)
+    for t in progress(steps) if progress and remaining else steps:
+        round_idx = t1 + t
+        down = up = 0
+        losses = []
+        for c, members in enumerate(clusters):
+            res = run_rounds(strategy, model, members, server, states[c], 1, test, evaluate_every=0, round_offset=round_idx)
+            states[c] = res.state
+            rec = res.history[0]
+            down, up = down + rec.bytes_down, up + rec.bytes_up
+            losses.append(rec.mean_loss)
+        evaluate = t == remaining - 1 or (evaluate_every > 0 and (round_idx + 1) % evaluate_every == 0)
+        acc = ensemble_accuracy(model, states, test, weights) if evaluate else None
+        history.append(RoundRecord(round_idx, acc, float(np.mean(losses)), down, up, {"clusters": len(clusters)}))
+    return FoglResult(history, t1, hook.rounds, [[r.id for r in c] for c in clusters], eliminated, states, weights, step1.state)

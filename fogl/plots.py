@@ -1,0 +1,62 @@
+"""Figures: learning curves and cross-evaluation heatmaps (matplotlib, headless)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .io import atomic_file  # noqa: E402
+
+
+def _save(fig, path: str | Path) -> None:
+    with atomic_file(path, "wb") as f:
+        fig.savefig(f, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+
+
+def learning_curves(curves: dict[str, Sequence[dict]], path: str | Path, title: str = "") -> None:
+    """Test accuracy per round for several runs (``curves``: label -> history records)."""
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    for label, history in curves.items():
+        pts = [(h["round"] + 1, h["accuracy"]) for h in history if h["accuracy"] is not None]
+        if pts:
+            x, y = zip(*pts)
+            ax.plot(x, y, marker="o", markersize=3, label=label)
+    ax.set_xlabel("communication round")
+    ax.set_ylabel("grasp accuracy on the test set (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    _save(fig, path)
+
+
+def cross_evaluation_heatmap(matrix: Sequence[Sequence[float]], labels: Sequence[int], names: Sequence[str], path: str | Path, title: str = "") -> None:
+    """``M`` (rows: whose model, columns: whose validation set) with robots ordered by cluster and
+    cluster boundaries drawn; eliminated robots (label -1) last."""
+    m = np.asarray(matrix, float)
+    order = sorted(range(len(labels)), key=lambda k: (labels[k] < 0, labels[k], k))
+    mo = m[np.ix_(order, order)]
+    fig, ax = plt.subplots(figsize=(7, 6))
+    im = ax.imshow(mo, vmin=0, vmax=100, cmap="viridis")
+    ticks = [f"{names[k]} ({'x' if labels[k] < 0 else labels[k]})" for k in order]
+    ax.set_xticks(range(len(order)), ticks, rotation=90, fontsize=7)
+    ax.set_yticks(range(len(order)), ticks, fontsize=7)
+    ax.set_xlabel("validation set of robot")
+    ax.set_ylabel("model of robot")
+    sorted_labels = [labels[k] for k in order]
+    for b in range(1, len(order)):
+        if sorted_labels[b] != sorted_labels[b - 1]:
+            ax.axhline(b - 0.5, color="white", lw=1.5)
+            ax.axvline(b - 0.5, color="white", lw=1.5)
+    fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
+    if title:
+        ax.set_title(title, fontsize=10)
+    _save(fig, path)

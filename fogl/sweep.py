@@ -1,0 +1,86 @@
+"""Running many cells in a process pool (one torch thread each), with progress and summaries."""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from pathlib import Path
+from typing import Callable, Sequence
+
+from tqdm import tqdm
+
+from .cells import CellResult, CellSpec, run_cell
+from .config import Params, Settings
+from .data.prepared import PreparedDataset, load_prepared
+
+_WORKER: dict = {}
+
+
+def load_inputs(cornell_dir: str | Path, jacquard_dir: str | Path | None) -> tuple[PreparedDataset, PreparedDataset | None]:
+    cornell = load_prepared(cornell_dir)
+    jacquard = load_prepared(jacquard_dir) if jacquard_dir and Path(jacquard_dir).exists() else None
+    return cornell, jacquard
+
+
+def _init(params_path: str, cornell_dir: str, jacquard_dir: str | None, overrides: dict) -> None:
+    _WORKER["settings"] = settings_from(params_path, overrides)
+    _WORKER["data"] = load_inputs(cornell_dir, jacquard_dir)
+
+
+def _run(spec: CellSpec) -> CellResult:
+    result = run_cell(spec, _WORKER["settings"], *_WORKER["data"])
+    result.states = []  # final weights stay in the worker unless asked for (keeps the pipe light)
+    return result
+
+
+def settings_from(params_path: str | Path, overrides: dict | None = None) -> Settings:
+    p = Params.load(params_path)
+    if overrides:
+        for dotted, value in overrides.items():
+            node = p.data
+            keys = dotted.split(".")
+            for k in keys[:-1]:
+                node = node[k]
+            node[keys[-1]] = value
+    return Settings.from_params(p)
+
+
+def run_cells(
+    specs: Sequence[CellSpec],
+    params_path: str | Path,
+    cornell_dir: str | Path,
+    jacquard_dir: str | Path | None,
+    workers: int,
+    on_result: Callable[[CellResult], None] | None = None,
+    overrides: dict | None = None,
+    desc: str = "cells",
+) -> list[CellResult]:
+    """Run ``specs`` in ``workers`` processes; results come back in the order of ``specs``.
+
+    ``on_result`` sees each result as it arrives (logging, summaries). One summary line per cell
+    is printed as it finishes."""
+    args = (str(params_path), str(cornell_dir), str(jacquard_dir) if jacquard_dir else None, overrides or {})
+    results: dict[int, CellResult] = {}
+    bar = tqdm(total=len(specs), desc=desc, unit="cell", mininterval=2.0)
+
+    def done(i: int, res: CellResult) -> None:
+        results[i] = res
+        bar.write(f"{res.spec.label}: {res.accuracy:.2f}% in {res.seconds:.0f}s" + (f", Step 1 {res.fogl['step1_rounds']} rounds, {len(res.fogl['clusters'])} clusters, eliminated {res.fogl['eliminated']}" if res.fogl else ""))
+        bar.update()
+        if on_result:
+            on_result(res)
+
+    if workers <= 1 or len(specs) <= 1:
+        _init(*args)
+        for i, spec in enumerate(specs):
+            done(i, _run(spec))
+    else:
+        with mp.get_context("spawn").Pool(min(workers, len(specs)), initializer=_init, initargs=args) as pool:
+            for i, res in pool.imap_unordered(_indexed, list(enumerate(specs))):
+                done(i, res)
+    bar.close()
+    return [results[i] for i in range(len(specs))]
+
+
+def _indexed(item):
+    i, spec = item
+    return i, _run(spec)

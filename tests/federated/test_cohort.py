@@ -1,0 +1,62 @@
+"""The stacked cohort trainer equals the per-robot loop (up to float rounding)."""
+
+import numpy as np
+import pytest
+import torch
+
+from fogl.federated.algorithms import make_strategy
+from fogl.federated.cohort import can_train_together, train_cohort
+from fogl.federated.loop import run_rounds
+
+from ..tiny import tiny_env
+
+
+def compare(a, b, atol):
+    for k in a:
+        if a[k].is_floating_point():
+            assert torch.allclose(a[k], b[k], atol=atol, rtol=1e-4), (k, (a[k] - b[k]).abs().max())
+        else:
+            assert torch.equal(a[k], b[k]), k
+
+
+def batch_stat_outputs(env, state):
+    env.model.load_state_dict(state)
+    env.model.train()
+    with torch.no_grad():
+        return env.model(env.test.inputs)
+
+
+@pytest.mark.parametrize("optimizer, momentum, mu", [("sgd", 0.9, 0.0), ("sgd", 0.0, 0.0), ("adam", 0.0, 0.0), ("sgd", 0.9, 0.5)])
+def test_cohort_matches_the_loop(optimizer, momentum, mu):
+    env, s0 = tiny_env(optimizer=optimizer, momentum=momentum, epochs=2, r=1.0)
+    assert can_train_together(env.model, env.robots, env.robots[0].cfg)
+    assert len({len(r.train_data) for r in env.robots}) > 1  # unequal robots: the stack shrinks
+    loop = [r.train(env.model, s0, 3, mu) for r in env.robots]
+    fast = train_cohort(env.model, env.robots, s0, 3, mu)
+    for a, b in zip(loop, fast):
+        assert (a.robot, a.n_samples, a.n_steps) == (b.robot, b.n_samples, b.n_steps)
+        assert a.normalizer == b.normalizer
+        assert a.mean_loss == pytest.approx(b.mean_loss, rel=1e-4 if optimizer == "sgd" else 1e-3)
+        if optimizer == "sgd":
+            compare(a.state, b.state, atol=1e-5)
+        else:
+            # Adam divides by sqrt(v): weights whose gradient is zero up to float noise (biases
+            # before BatchNorm, dead ReLU units) take full-size steps of noise-given sign, in
+            # both engines alike, so weights and outputs drift apart by O(lr) per step. The
+            # exact logic is pinned by the SGD cases; here the loss path agrees to 1e-4 (above)
+            # and the outputs stay within a few learning-rate steps of each other.
+            oa, ob = batch_stat_outputs(env, a.state), batch_stat_outputs(env, b.state)
+            assert torch.allclose(oa, ob, atol=a.n_steps * env.robots[0].cfg.lr), (oa - ob).abs().max()
+
+
+def test_rounds_agree_with_and_without_the_cohort():
+    env, s0 = tiny_env(epochs=1)
+    a = run_rounds(make_strategy("fednova"), env.model, env.robots, env.server, s0, 2, env.test, cohort=False)
+    b = run_rounds(make_strategy("fednova"), env.model, env.robots, env.server, s0, 2, env.test, cohort=True)
+    compare(a.state, b.state, atol=1e-4)
+    assert [h.mean_loss for h in a.history] == pytest.approx([h.mean_loss for h in b.history], rel=1e-4)
+
+
+def test_fallback_cases():
+    env, _ = tiny_env(model="resnet50")
+    assert not can_train_together(env.model, env.robots, env.robots[0].cfg)

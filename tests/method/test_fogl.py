@@ -1,0 +1,92 @@
+"""FOGL on the tiny world: the invariant (no elimination + one cluster = the base algorithm),
+the opaque tokens, accounting, and FOGL-l."""
+
+import numpy as np
+import pytest
+import torch
+
+from fogl.federated.algorithms import make_strategy
+from fogl.federated.loop import run_rounds
+from fogl.federated.messages import state_bytes
+from fogl.method.fogl import FoglConfig, run_fogl
+
+from ..tiny import tiny_env
+
+NEUTRAL = FoglConfig(beta=1e9, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=5)
+
+
+@pytest.mark.parametrize("algorithm, scenario", [("fedavg", "none"), ("fednova", "none"), ("feddf", "cornell")])
+def test_no_elimination_and_one_cluster_is_the_base_algorithm(algorithm, scenario):
+    env, s0 = tiny_env(scenario=scenario)
+    base = run_rounds(make_strategy(algorithm), env.model, env.robots, env.server, s0, 4, env.test)
+    env, s0 = tiny_env(scenario=scenario)
+    aux = env.server.aux if scenario != "none" else None
+    fogl = run_fogl(make_strategy(algorithm), NEUTRAL, env.model, env.robots, env.server, s0, 4, env.test, aux_eval=aux)
+    assert fogl.step1_rounds == 2 and len(fogl.clusters) == 1 and fogl.eliminated == []
+    assert [h.accuracy for h in fogl.history] == [h.accuracy for h in base.history]
+    for k in base.state:
+        assert torch.equal(fogl.cluster_states[0][k], base.state[k]), k
+
+
+def test_tokens_are_fresh_and_anonymous():
+    env, s0 = tiny_env()
+    res = run_fogl(make_strategy("fedavg"), NEUTRAL, env.model, env.robots, env.server, s0, 3, env.test)
+    tokens = [r.tokens for r in res.step1]
+    assert all(len(t) == len(env.robots) == len(set(t)) for t in tokens)
+    assert not set(tokens[0]) & set(tokens[1])
+    for t in tokens:
+        for token in t:
+            assert all(str(r.id) != token for r in env.robots) and len(token) == 16
+    # the matrix is indexed by robot, whatever order the models were sent in
+    m = np.array(res.step1[0].matrix)
+    assert m.shape == (4, 4) and (0 <= m).all() and (m <= 100).all()
+
+
+def test_cross_evaluation_bytes():
+    env, s0 = tiny_env()
+    res = run_fogl(make_strategy("fedavg"), NEUTRAL, env.model, env.robots, env.server, s0, 3, env.test)
+    per_model = state_bytes(res.global_state)
+    n = len(env.robots)
+    step1 = res.history[0]
+    assert step1.bytes_down == n * per_model + n * n * per_model
+    assert step1.bytes_up == n * per_model + n * n * 4
+    step2 = res.history[-1]
+    assert step2.bytes_down == n * per_model  # no cross-evaluation in Step 2
+
+
+def test_fogl_light_sends_no_models_to_robots():
+    env, s0 = tiny_env(scenario="cornell")
+    cfg = FoglConfig(light=True, beta=10, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=3)
+    res = run_fogl(make_strategy("fedavg"), cfg, env.model, env.robots, env.server, s0, 3, env.test, aux_eval=env.server.aux)
+    per_model = state_bytes(res.global_state)
+    assert all(h.bytes_down == len(env.robots) * per_model for h in res.history)
+    assert res.step1[0].matrix is None and len(res.step1[0].aux_profile) == 4
+
+
+def test_fogl_light_needs_server_data():
+    env, s0 = tiny_env()
+    with pytest.raises(ValueError, match="FOGL-l needs an auxiliary set"):
+        run_fogl(make_strategy("fedavg"), FoglConfig(light=True), env.model, env.robots, env.server, s0, 2, env.test)
+
+
+def test_clusters_and_eliminations_partition_the_robots():
+    env, s0 = tiny_env()
+    cfg = FoglConfig(beta=0.0, bandwidth=5.0, gamma=2, step1_max_rounds=3)
+    res = run_fogl(make_strategy("fedavg"), cfg, env.model, env.robots, env.server, s0, 4, env.test)
+    members = sorted(r for c in res.clusters for r in c)
+    assert sorted(members + res.eliminated) == sorted(r.id for r in env.robots) or res.eliminated == sorted(r.id for r in env.robots)
+    assert len(res.history) == 4 and res.history[-1].accuracy is not None
+
+
+def test_batched_cross_evaluation_equals_asking_each_robot():
+    from fogl.federated.messages import EvaluationRequest
+    from fogl.method.fogl import evaluate_on_robots
+
+    env, s0 = tiny_env()
+    updates = [r.train(env.model, s0, 0) for r in env.robots]
+    request = EvaluationRequest({f"t{k}": u.state for k, u in enumerate(updates)})
+    loop = evaluate_on_robots(env.model, env.robots, request, batched=False)
+    fast = evaluate_on_robots(env.model, env.robots, request, batched=True)
+    assert [r.robot for r in loop] == [r.robot for r in fast]
+    for a, b in zip(loop, fast):
+        assert a.accuracy == pytest.approx(b.accuracy)
