@@ -8,6 +8,7 @@ algorithm: fedavg    # fedavg | fedprox | fednova | feddistill | feddf
 scenario: none       # data on the server: none | cornell (its "others") | jacquard
 backbone: grconvnet  # grconvnet | alexnet | resnet50
 init: scratch        # scratch | cornell | jacquard (pretrained on the server's set)
+variant: fogl        # fogl | fogl-l (needs data on the server)
 
 data:
   # Cornell-layout folder the pipeline reads. The default is the synthetic benchmark written by the
@@ -36,17 +37,19 @@ partition:
 model:
   channel_size: 8          # GR-ConvNet width (paper: 32)
   dropout: 0.0             # before GR-ConvNet's heads
-  regressor_input_px: 64   # AlexNet / ResNet-50 input size (torchvision's AlexNet needs >= 63)
+  alexnet_input_px: 64     # torchvision's AlexNet needs >= 63 px (inputs are resized inside the model)
+  resnet50_input_px: 32
+  alexnet_hidden: 512      # AlexNet's two hidden FC layers (torchvision: 4096); shrunk at this scale
   quality_sigma_px: 1.0    # Gaussian filter on the quality map when decoding (paper scale: 2.0)
   jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)
 
 train:
-  rounds: 10               # communication rounds R (paper: 50)
-  local_epochs: 2          # local epochs E per round (paper: 5)
+  rounds: 6                # communication rounds R (paper: 50)
+  local_epochs: 3          # local epochs E per round (paper: 5)
   batch_size: 4
   optimizer: adam          # adam | sgd
   lr: 0.002
-  lr_decay: 0.8            # learning rate x this every round
+  lr_decay: 0.75           # learning rate x this every round
   momentum: 0.9            # SGD only
   weight_decay: 0.0
   evaluate_every: 1        # test accuracy every k rounds (and at the last)
@@ -76,10 +79,21 @@ fogl:
   bandwidth_quantile: 0.3
   aux_margin: 10           # eliminate models this many points below the mean on the server set
   aux_chunks: 4            # auxiliary profile: accuracy on this many chunks of the server set
+  aux_eval_images: 64      # server images each local model is scored on (fixed, seeded); 0 = all
   ensemble: uniform        # uniform | size
+
+regressors:                # Exp 5's AlexNet and ResNet-50: their own, smaller budget at this scale
+  rounds: 4
+  local_epochs: 1
+  batch_size: 16
 
 pretrain:
   epochs: 10               # Exp 4: central training on the server's set before federating
 
 compute:
+  workers: 2               # processes running table cells side by side
   torch_threads: 1         # per worker process
+
+tracking:
+  mlflow: true             # log every cell and focus run to MLflow (sqlite:///<repo>/mlflow.db)
+  max_model_mb: 20         # save a cell's final state dicts (DVC output + MLflow artifact) up to this size

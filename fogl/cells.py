@@ -20,8 +20,8 @@ from .federated.baselines import train_ensemble, train_oracle
 from .federated.data import GraspData
 from .federated.loop import run_rounds
 from .federated.training import local_train
-from .method.fogl import FoglConfig, run_fogl
-from .models import ModelConfig
+from .method.fogl import FoglConfig, cluster_agreement, run_fogl
+from .models import ModelConfig, build_model
 
 METHODS = ("oracle", "ensemble", "fedavg", "fedprox", "fednova", "feddistill", "feddf")
 VARIANTS = ("none", "fogl", "fogl-l")
@@ -76,11 +76,14 @@ class CellResult:
     bytes_up: int
     fogl: dict | None = None  # Step-1 record, clusters, eliminations
     states: list = field(default_factory=list, repr=False)  # final model(s): one, or the ensemble's
+    model_files: list = field(default_factory=list)  # where the sweep saved them
+    models_note: str = ""
 
     def summary(self) -> dict:
         out = {"cell": self.spec.label, **asdict(self.spec), "accuracy": round(self.accuracy, 2), "seconds": round(self.seconds, 1), "bytes_down": self.bytes_down, "bytes_up": self.bytes_up}
         if self.fogl:
             out.update({k: self.fogl[k] for k in ("step1_rounds", "clusters", "eliminated")})
+            out.update({k: round(v, 3) for k, v in cluster_agreement(self.fogl["clusters"], self.fogl["dominant_categories"]).items()})
         return out
 
 
@@ -108,6 +111,7 @@ def start_state(spec: CellSpec, env: Environment, settings: Settings, mc: ModelC
 
 def run_cell(spec: CellSpec, settings: Settings, cornell: PreparedDataset, jacquard: PreparedDataset | None, progress=None) -> CellResult:
     """Run one cell end to end (deterministic for a given seed and settings)."""
+    settings = settings.for_backbone(spec.backbone)
     torch.set_num_threads(settings.torch_threads)
     t0 = time.perf_counter()
     partition = partition_for(cornell, settings.partition, spec.r)
@@ -136,7 +140,10 @@ def run_cell(spec: CellSpec, settings: Settings, cornell: PreparedDataset, jacqu
             cfg = replace(settings.fogl, light=spec.variant == "fogl-l")
             res = run_fogl(strategy, cfg, env.model, env.robots, env.server, s0, rounds, env.test, aux_eval, every, progress)
             history, states = res.history, res.cluster_states
+            from .federated.evaluation import accuracy
+
             fogl = {
+                "cluster_accuracy": [accuracy(env.model, s, env.test) for s in res.cluster_states],
                 "step1_rounds": res.step1_rounds,
                 "clusters": res.clusters,
                 "eliminated": res.eliminated,
@@ -155,3 +162,7 @@ def run_cell(spec: CellSpec, settings: Settings, cornell: PreparedDataset, jacqu
         fogl,
         states,
     )
+
+
+def state_megabytes(states) -> float:
+    return sum(t.numel() * t.element_size() for s in states for t in s.values()) / 1e6

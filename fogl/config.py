@@ -166,6 +166,16 @@ class Settings:
     fogl: "FoglConfig"
     pretrain_epochs: int
     torch_threads: int
+    regressor_train: "TrainConfig"  # Exp 5's AlexNet / ResNet-50 (the default scale shrinks them)
+    regressor_rounds: int
+
+    def for_backbone(self, backbone: str) -> "Settings":
+        """The settings a backbone trains with: the regressors have their own budget."""
+        from dataclasses import replace
+
+        if backbone == "grconvnet":
+            return self
+        return replace(self, train=self.regressor_train, rounds=self.regressor_rounds)
 
     @classmethod
     def from_params(cls, p: Params) -> "Settings":
@@ -175,14 +185,19 @@ class Settings:
         from .method.fogl import ENSEMBLE_WEIGHTS, FoglConfig
         from .models import MODEL_NAMES, ModelConfig
 
+        from dataclasses import replace
+
         m, t, a = p.section("model"), p.section("train"), p.section("train").section("augment")
+        g = p.section("regressors")
         d, f = p.section("distill"), p.section("fogl")
         model = ModelConfig(
             name=p.get("backbone", str, choices=MODEL_NAMES),
             image_size=p.section("prepare").get("size_px", int, low=8),
             channel_size=m.get("channel_size", int, low=1),
             dropout=m.get("dropout", float, low=0.0, high=1.0, high_open=True),
-            regressor_input_px=m.get("regressor_input_px", int, low=8),
+            alexnet_input_px=m.get("alexnet_input_px", int, low=63),
+            resnet50_input_px=m.get("resnet50_input_px", int, low=8),
+            alexnet_hidden=m.get("alexnet_hidden", int, low=1),
             quality_sigma_px=m.get("quality_sigma_px", float, low=0.0),
             jaw_ratio=m.get("jaw_ratio", float, low=0.0, low_open=True),
         )
@@ -208,6 +223,7 @@ class Settings:
         if bandwidth is not None and (isinstance(bandwidth, bool) or not isinstance(bandwidth, (int, float)) or bandwidth <= 0):
             raise ConfigError(f"{p.source}: fogl.bandwidth = {bandwidth!r} must be a positive number or null (estimate)")
         fogl = FoglConfig(
+            aux_eval_images=f.get("aux_eval_images", int, low=0),
             beta=f.get("beta", float, low=0.0),
             gamma=f.get("gamma", int, low=1),
             step1_max_rounds=f.get("step1_max_rounds", int, low=1),
@@ -231,4 +247,6 @@ class Settings:
             fogl=fogl,
             pretrain_epochs=p.section("pretrain").get("epochs", int, low=1),
             torch_threads=p.section("compute").get("torch_threads", int, low=1),
+            regressor_train=replace(train, epochs=g.get("local_epochs", int, low=1), batch_size=g.get("batch_size", int, low=2)),
+            regressor_rounds=g.get("rounds", int, low=1),
         )

@@ -21,15 +21,40 @@ def load_inputs(cornell_dir: str | Path, jacquard_dir: str | Path | None) -> tup
     return cornell, jacquard
 
 
-def _init(params_path: str, cornell_dir: str, jacquard_dir: str | None, overrides: dict) -> None:
+def _init(params_path: str, cornell_dir: str, jacquard_dir: str | None, overrides: dict, models_dir: str | None, max_model_mb: float) -> None:
     _WORKER["settings"] = settings_from(params_path, overrides)
     _WORKER["data"] = load_inputs(cornell_dir, jacquard_dir)
+    _WORKER["models_dir"] = models_dir
+    _WORKER["max_model_mb"] = max_model_mb
 
 
 def _run(spec: CellSpec) -> CellResult:
     result = run_cell(spec, _WORKER["settings"], *_WORKER["data"])
-    result.states = []  # final weights stay in the worker unless asked for (keeps the pipe light)
+    result.model_files = save_models(result, _WORKER["models_dir"], _WORKER["max_model_mb"])
+    result.states = []  # the weights travel as files, not through the pipe
     return result
+
+
+def save_models(result: CellResult, models_dir: str | None, max_model_mb: float) -> list[str]:
+    """Write the cell's final state dicts (``<cell>__model<k>.pt``) unless they exceed the cap."""
+    import torch
+
+    from .cells import state_megabytes
+
+    if not models_dir or not result.states:
+        return []
+    size = state_megabytes(result.states)
+    if size > max_model_mb:
+        result.models_note = f"final models not saved: {size:.0f} MB > tracking.max_model_mb = {max_model_mb:g}"
+        return []
+    out = Path(models_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    files = []
+    for k, state in enumerate(result.states):
+        f = out / f"{result.spec.key}__model{k}.pt"
+        torch.save(state, f)
+        files.append(str(f))
+    return files
 
 
 def settings_from(params_path: str | Path, overrides: dict | None = None) -> Settings:
@@ -53,12 +78,14 @@ def run_cells(
     on_result: Callable[[CellResult], None] | None = None,
     overrides: dict | None = None,
     desc: str = "cells",
+    models_dir: str | Path | None = None,
+    max_model_mb: float = 0.0,
 ) -> list[CellResult]:
     """Run ``specs`` in ``workers`` processes; results come back in the order of ``specs``.
 
     ``on_result`` sees each result as it arrives (logging, summaries). One summary line per cell
     is printed as it finishes."""
-    args = (str(params_path), str(cornell_dir), str(jacquard_dir) if jacquard_dir else None, overrides or {})
+    args = (str(params_path), str(cornell_dir), str(jacquard_dir) if jacquard_dir else None, overrides or {}, str(models_dir) if models_dir else None, max_model_mb)
     results: dict[int, CellResult] = {}
     bar = tqdm(total=len(specs), desc=desc, unit="cell", mininterval=2.0)
 

@@ -44,16 +44,20 @@ def _merge(base: dict, override: dict) -> None:
             base[k] = v
 
 
-def stage_env() -> dict:
-    """Environment in which ``python`` and ``dvc`` are this interpreter's."""
+def stage_env(repo: Path | None = None) -> dict:
+    """Environment in which ``python`` and ``dvc`` are this interpreter's and ``fogl`` is
+    imported from the copy ``repo``."""
     env = dict(os.environ)
     env["PATH"] = f"{Path(sys.executable).parent}{os.pathsep}{env.get('PATH', '')}"
     env["DVC_NO_ANALYTICS"] = "1"
+    env.pop("MLFLOW_TRACKING_URI", None)
+    if repo is not None:
+        env["PYTHONPATH"] = str(repo)
     return env
 
 
 def run(cmd: list[str], cwd: Path, check: bool = True, timeout: int = 900) -> subprocess.CompletedProcess:
-    proc = subprocess.run(cmd, cwd=cwd, env=stage_env(), capture_output=True, text=True, timeout=timeout)
+    proc = subprocess.run(cmd, cwd=cwd, env=stage_env(cwd), capture_output=True, text=True, timeout=timeout)
     if check and proc.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed ({proc.returncode}):\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}")
     return proc

@@ -61,5 +61,7 @@ def test_repository_params_are_valid():
     from fogl.config import DataConfig, GenerateConfig
 
     p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
-    for cfg in (DataConfig, GenerateConfig, PrepareConfig, PartitionConfig):
+    from fogl.config import Settings
+
+    for cfg in (DataConfig, GenerateConfig, PrepareConfig, PartitionConfig, Settings):
         cfg.from_params(p)

@@ -26,9 +26,11 @@ def weighted_average(states: Sequence[State], weights: Sequence[float]) -> State
     p = _weights(weights)
     out = {}
     for key, ref in states[0].items():
-        stacked = torch.stack([s[key].double() for s in states])
-        mean = torch.tensordot(torch.as_tensor(p), stacked, dims=1)
-        out[key] = mean.round().to(ref.dtype) if not ref.is_floating_point() else mean.to(ref.dtype)
+        # a running float64 sum: memory stays at one model, whatever the number of robots
+        total = torch.zeros(ref.shape, dtype=torch.float64)
+        for pi, s in zip(p, states):
+            total.add_(s[key].double(), alpha=float(pi))
+        out[key] = total.round().to(ref.dtype) if not ref.is_floating_point() else total.to(ref.dtype)
     return out
 
 
@@ -43,6 +45,8 @@ def normalized_average(global_state: State, states: Sequence[State], weights: Se
     out = weighted_average(states, weights)
     for key in parameter_names:
         g = global_state[key].double()
-        direction = sum(float(pi / ai) * (g - s[key].double()) for pi, ai, s in zip(p, a, states))
+        direction = torch.zeros_like(g)
+        for pi, ai, s in zip(p, a, states):
+            direction.add_(g - s[key].double(), alpha=float(pi / ai))
         out[key] = (g - tau_eff * direction).to(global_state[key].dtype)
     return out

@@ -53,6 +53,7 @@ class FoglConfig:
     bandwidth_quantile: float = 0.3
     aux_margin: float = 10.0  # eliminate models this many points below the mean auxiliary accuracy
     aux_chunks: int = 4  # auxiliary profile: accuracy on this many fixed chunks of the auxiliary set
+    aux_eval_images: int = 0  # score models on this many (fixed, seeded) server images; 0 = all
     ensemble: str = "uniform"  # uniform | size (weights = cluster training images)
 
 
@@ -121,6 +122,10 @@ class CrossEvaluation(RoundHook):
         self._comm = (0, 0)
         if aux_eval is not None:
             order = np.random.default_rng(np.random.SeedSequence([seed, _STREAM_CHUNKS])).permutation(len(aux_eval))
+            if 0 < cfg.aux_eval_images < len(order):
+                order = order[: cfg.aux_eval_images]
+            self.aux_eval = aux_eval = aux_eval.subset(np.sort(order))
+            order = np.arange(len(aux_eval))
             self.chunks = [c for c in np.array_split(order, min(cfg.aux_chunks, len(aux_eval))) if len(c)]
 
     # -- robots' side of the exchange, through plain messages ---------------------------------
@@ -202,6 +207,20 @@ class CrossEvaluation(RoundHook):
 
 
 @dataclass
+class Step1Outcome:
+    """What Step 1 hands to Step 2 (the paper: the global model and the elimination and
+    clustering lists)."""
+
+    state: State  # the Step-1 global model
+    history: list[RoundRecord]
+    rounds: list[Step1Round]
+
+    @property
+    def labels(self) -> list[int]:
+        return self.rounds[-1].labels
+
+
+@dataclass
 class FoglResult:
     history: list[RoundRecord]
     step1_rounds: int
@@ -211,6 +230,54 @@ class FoglResult:
     cluster_states: list[State]
     cluster_weights: list[float]
     global_state: State  # the Step-1 global model
+
+
+def run_step1(strategy: Strategy, cfg: FoglConfig, model: GraspModel, robots: Sequence[Robot], server: Server, start_state: State, rounds: int, test: GraspData, aux_eval: GraspData | None = None, evaluate_every: int = 1, progress=None) -> Step1Outcome:
+    """Step 1: the base algorithm's rounds with cross-evaluation, elimination and clustering,
+    until the clustering is stable (or the cap, or the budget of ``rounds``)."""
+    if cfg.ensemble not in ENSEMBLE_WEIGHTS:
+        raise ValueError(f"fogl.ensemble must be one of {ENSEMBLE_WEIGHTS}, got {cfg.ensemble!r}")
+    hook = CrossEvaluation(replace(cfg, step1_max_rounds=min(cfg.step1_max_rounds, rounds)), model, robots, server, aux_eval, server.seed)
+    res = run_rounds(strategy, model, robots, server, start_state, rounds, test, evaluate_every, hooks=[hook], progress=progress)
+    return Step1Outcome(res.state, res.history, hook.rounds)
+
+
+def step2_clusters(robots: Sequence[Robot], labels: Sequence[int]) -> tuple[list[list[Robot]], list[int]]:
+    """The clusters of non-eliminated robots (by label order) and the eliminated robots' ids.
+    If every robot was eliminated (possible only through a domination cycle) they all stay, as
+    one cluster."""
+    groups: dict[int, list[Robot]] = {}
+    for robot, label in zip(robots, labels):
+        if label >= 0:
+            groups.setdefault(label, []).append(robot)
+    eliminated = sorted(r.id for r, label in zip(robots, labels) if label < 0)
+    return [groups[label] for label in sorted(groups)] or [list(robots)], eliminated
+
+
+def run_step2(strategy: Strategy, cfg: FoglConfig, model: GraspModel, robots: Sequence[Robot], server: Server, step1: Step1Outcome, rounds: int, test: GraspData, evaluate_every: int = 1, progress=None) -> tuple[list[State], list[float], list[RoundRecord]]:
+    """Step 2: each cluster runs the base algorithm from the Step-1 global model for the rest of
+    the budget of ``rounds``, in lockstep; the history records the ensemble's accuracy."""
+    clusters, _ = step2_clusters(robots, step1.labels)
+    states = [step1.state for _ in clusters]
+    weights = [float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0 for c in clusters]
+    t1 = len(step1.history)
+    remaining = rounds - t1
+    history = []
+    steps = range(remaining)
+    for t in progress(steps) if progress and remaining else steps:
+        round_idx = t1 + t
+        down = up = 0
+        losses = []
+        for c, members in enumerate(clusters):
+            res = run_rounds(strategy, model, members, server, states[c], 1, test, evaluate_every=0, round_offset=round_idx)
+            states[c] = res.state
+            rec = res.history[0]
+            down, up = down + rec.bytes_down, up + rec.bytes_up
+            losses.append(rec.mean_loss)
+        evaluate = t == remaining - 1 or (evaluate_every > 0 and (round_idx + 1) % evaluate_every == 0)
+        acc = ensemble_accuracy(model, states, test, weights) if evaluate else None
+        history.append(RoundRecord(round_idx, acc, float(np.mean(losses)), down, up, {"clusters": len(clusters)}))
+    return states, weights, history
 
 
 def run_fogl(
@@ -227,35 +294,24 @@ def run_fogl(
     progress=None,
 ) -> FoglResult:
     """FOGL-X (or FOGL-X-l with ``cfg.light``) for a budget of ``rounds`` communication rounds."""
-    if cfg.ensemble not in ENSEMBLE_WEIGHTS:
-        raise ValueError(f"fogl.ensemble must be one of {ENSEMBLE_WEIGHTS}, got {cfg.ensemble!r}")
-    hook = CrossEvaluation(replace(cfg, step1_max_rounds=min(cfg.step1_max_rounds, rounds)), model, robots, server, aux_eval, server.seed)
-    step1 = run_rounds(strategy, model, robots, server, start_state, rounds, test, evaluate_every, hooks=[hook], progress=progress)
-    t1 = len(step1.history)
-    last = hook.rounds[-1]
-    eliminated = sorted(robots[k].id for k, label in enumerate(last.labels) if label < 0)
-    groups: dict[int, list[Robot]] = {}
-    for robot, label in zip(robots, last.labels):
-        if label >= 0:
-            groups.setdefault(label, []).append(robot)
-    # every robot eliminated (possible only through a domination cycle): keep them all as one cluster
-    clusters = [groups[label] for label in sorted(groups)] or [list(robots)]
-    states = [step1.state for _ in clusters]
-    weights = [float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0 for c in clusters]
-    history = list(step1.history)
-    remaining = rounds - t1
-    steps = range(remaining)
-    for t in progress(steps) if progress and remaining else steps:
-        round_idx = t1 + t
-        down = up = 0
-        losses = []
-        for c, members in enumerate(clusters):
-            res = run_rounds(strategy, model, members, server, states[c], 1, test, evaluate_every=0, round_offset=round_idx)
-            states[c] = res.state
-            rec = res.history[0]
-            down, up = down + rec.bytes_down, up + rec.bytes_up
-            losses.append(rec.mean_loss)
-        evaluate = t == remaining - 1 or (evaluate_every > 0 and (round_idx + 1) % evaluate_every == 0)
-        acc = ensemble_accuracy(model, states, test, weights) if evaluate else None
-        history.append(RoundRecord(round_idx, acc, float(np.mean(losses)), down, up, {"clusters": len(clusters)}))
-    return FoglResult(history, t1, hook.rounds, [[r.id for r in c] for c in clusters], eliminated, states, weights, step1.state)
+    step1 = run_step1(strategy, cfg, model, robots, server, start_state, rounds, test, aux_eval, evaluate_every, progress)
+    states, weights, history = run_step2(strategy, cfg, model, robots, server, step1, rounds, test, evaluate_every, progress)
+    clusters, eliminated = step2_clusters(robots, step1.labels)
+    return FoglResult(step1.history + history, len(step1.history), step1.rounds, [[r.id for r in c] for c in clusters], eliminated, states, weights, step1.state)
+
+
+def cluster_agreement(clusters: Sequence[Sequence[int]], dominant_categories: Sequence[str]) -> dict:
+    """Adjusted Rand index of the Step-2 clusters (non-eliminated robots) against the robots'
+    dominant categories and against home/office. 1 = the same grouping, about 0 = chance.
+    ``dominant_categories[k]`` is robot k's category."""
+    from sklearn.metrics import adjusted_rand_score
+
+    from ..data.categories import LARGE_OF
+
+    robots = [r for c in clusters for r in c]
+    found = [i for i, c in enumerate(clusters) for _ in c]
+    category = [dominant_categories[r] for r in robots]
+    large = [LARGE_OF.get(c, c) for c in category]
+    if len(robots) < 2:
+        return {"ari_category": float("nan"), "ari_home_office": float("nan")}
+    return {"ari_category": float(adjusted_rand_score(category, found)), "ari_home_office": float(adjusted_rand_score(large, found))}

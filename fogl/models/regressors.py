@@ -4,7 +4,8 @@ direct regressors of one grasp per image.
 Output vector ``(x / S, y / S, cos 2theta, sin 2theta, opening / S, jaw / S)`` for an ``S x S``
 image. Training picks one positive rectangle per image at random each time it is drawn (the
 classic direct-regression setting, Redmon and Angelova 2015). torchvision's AlexNet needs at least
-63 px, so inputs are resized to ``input_px`` inside the model.
+63 px, so inputs are resized to ``input_px`` inside the model. ``alexnet_hidden`` narrows AlexNet's
+two 4096-unit fully connected layers (the default scale uses 512; the paper-scale preset 4096).
 """
 
 from __future__ import annotations
@@ -25,7 +26,7 @@ def _four_channel(conv: nn.Conv2d) -> nn.Conv2d:
 
 
 class GraspRegressor(GraspModel):
-    def __init__(self, backbone: str, image_size: int, input_px: int, jaw_ratio: float = 0.5):
+    def __init__(self, backbone: str, image_size: int, input_px: int, jaw_ratio: float = 0.5, alexnet_hidden: int = 4096):
         super().__init__()
         import torchvision
 
@@ -35,6 +36,12 @@ class GraspRegressor(GraspModel):
         if backbone == "alexnet":
             net = torchvision.models.alexnet(weights=None, num_classes=OUTPUTS)
             net.features[0] = _four_channel(net.features[0])
+            if alexnet_hidden != 4096:  # a narrower head (the default scale's shrink; same layout)
+                net.classifier = nn.Sequential(
+                    nn.Dropout(0.5), nn.Linear(256 * 6 * 6, alexnet_hidden), nn.ReLU(inplace=True),
+                    nn.Dropout(0.5), nn.Linear(alexnet_hidden, alexnet_hidden), nn.ReLU(inplace=True),
+                    nn.Linear(alexnet_hidden, OUTPUTS),
+                )
         elif backbone == "resnet50":
             net = torchvision.models.resnet50(weights=None, num_classes=OUTPUTS)
             net.conv1 = _four_channel(net.conv1)

@@ -81,3 +81,12 @@ def test_stopping_rule():
     assert [capped.observe(l) for l in [(0, 1), (1, 0)]] == [False, True]
     once = StabilityRule(gamma=1, max_rounds=10)
     assert once.observe((0,)) is True
+
+
+def test_cluster_agreement_known_values():
+    from fogl.method.fogl import cluster_agreement
+
+    cats = ["bottle", "box", "cap", "pen"]  # home, home, office, office
+    assert cluster_agreement([[0, 1], [2, 3]], cats) == {"ari_category": 0.0, "ari_home_office": 1.0}
+    perfect = cluster_agreement([[0], [1], [2], [3]], cats)
+    assert perfect["ari_category"] == 1.0 and perfect["ari_home_office"] == 0.0

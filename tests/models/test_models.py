@@ -25,7 +25,7 @@ def test_grconvnet_published_layout():
 
 @pytest.mark.parametrize("name", ["alexnet", "resnet50"])
 def test_regressors_output_six_values(name):
-    model = build_model(ModelConfig(name, 32, regressor_input_px=64))
+    model = build_model(ModelConfig(name, 32, alexnet_input_px=64, alexnet_hidden=64))
     model.eval()
     assert model(torch.randn(2, 4, 32, 32)).shape == (2, 6)
     first = model.net.features[0] if name == "alexnet" else model.net.conv1
@@ -37,7 +37,7 @@ RECTS = grasps_to_rectangles(np.array([[[14.0, 17.0, 0.4, 9.0, 4.5]], [[20.0, 10
 
 @pytest.mark.parametrize("name", ["grconvnet", "alexnet", "resnet50"])
 def test_decoding_the_targets_of_a_rectangle_gives_that_rectangle(name):
-    model = build_model(ModelConfig(name, 32, channel_size=4, regressor_input_px=64, quality_sigma_px=1.0))
+    model = build_model(ModelConfig(name, 32, channel_size=4, alexnet_hidden=64, quality_sigma_px=1.0))
     targets = model.targets(RECTS, np.random.default_rng(0))
     decoded = model.decode(targets)
     for pred, gt in zip(decoded, RECTS):
@@ -64,3 +64,17 @@ def test_losses_are_zero_at_the_target():
         t = model.targets(RECTS, np.random.default_rng(0))
         assert float(model.loss(t, t)) == 0.0
         assert float(model.loss(t + 0.1, t)) > 0.0
+
+
+def test_output_ensemble_of_one_model_is_that_model():
+    from fogl.models.ensemble import ensemble_from_states
+
+    cfg = ModelConfig("grconvnet", 16, channel_size=4)
+    a, b = build_model(cfg), build_model(cfg)
+    x = torch.randn(3, 4, 16, 16)
+    one = ensemble_from_states(lambda: build_model(cfg), [a.state_dict()])
+    a.eval()
+    assert torch.allclose(one(x), a(x), atol=1e-6)
+    two = ensemble_from_states(lambda: build_model(cfg), [a.state_dict(), b.state_dict()], [3, 1])
+    b.eval()
+    assert torch.allclose(two(x), 0.75 * a(x) + 0.25 * b(x), atol=1e-6)

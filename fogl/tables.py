@@ -1,0 +1,192 @@
+"""Tables II-VI of the paper: their layout, the cell each entry needs, the grouping of cells into
+sweep stages, and rendering (Markdown, CSV, LaTeX, and a side-by-side with the paper's numbers).
+
+Cells are *canonical*: a run that does not use data on the server (Oracle, Ensemble, FedAvg,
+FedProx and FedNova from scratch) has ``scenario = "none"`` whichever table lists it, so the
+FedAvg/FedProx/FedNova rows of Tables II-IV, the scratch columns of Table V and the GR-ConvNet
+column of Table VI are computed once and shared, as the paper's identical numbers are.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Iterable
+
+from .cells import CellSpec
+
+PAPER_CSV = Path(__file__).with_name("paper_tables.csv")
+RATIOS = ((0.0, "IID"), (0.25, "r=0.25"), (0.5, "r=0.5"), (0.75, "r=0.75"), (1.0, "r=1.0"))
+EXTREMES = ((0.0, "IID"), (1.0, "r=1.0"))
+AVERAGE_BASED = ("fedavg", "fedprox", "fednova")
+ROW_METHODS = {
+    "Oracle": ("oracle", "none"),
+    "Ensemble": ("ensemble", "none"),
+    "FedAvg": ("fedavg", "none"),
+    "FedProx": ("fedprox", "none"),
+    "FedNova": ("fednova", "none"),
+    "FedDistill": ("feddistill", "none"),
+    "FedDfusion": ("feddf", "none"),
+}
+_FOGL_BASES = {"Avg": "fedavg", "Prox": "fedprox", "Nova": "fednova", "Distill": "feddistill", "Dfusion": "feddf"}
+for _short, _method in _FOGL_BASES.items():
+    ROW_METHODS[f"FOGL-{_short}"] = (_method, "fogl")
+    ROW_METHODS[f"FOGL-{_short}-l"] = (_method, "fogl-l")
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str  # as in the CSV header: "IID", "r=0.25", "cornell/IID", ...
+    r: float
+    scenario: str
+    backbone: str = "grconvnet"
+    init: str = "scratch"
+
+
+@dataclass(frozen=True)
+class Table:
+    number: int
+    title: str
+    rows: tuple[str, ...]
+    columns: tuple[Column, ...]
+    missing: frozenset  # (row, column name) pairs that are "-" in the paper
+
+
+def _ratio_columns(scenario: str) -> tuple[Column, ...]:
+    return tuple(Column(name, r, scenario) for r, name in RATIOS)
+
+
+_KD_ROWS = ("FedAvg", "FedProx", "FedNova", "FedDistill", "FedDfusion") + tuple(f"FOGL-{s}-l" for s in _FOGL_BASES) + tuple(f"FOGL-{s}" for s in _FOGL_BASES)
+_NEEDS_SERVER = ("FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Dfusion")
+
+TABLES: tuple[Table, ...] = (
+    Table(
+        2,
+        "Exp 1: no data on the server",
+        ("Oracle", "Ensemble", "FedAvg", "FedProx", "FedNova", "FOGL-Avg", "FOGL-Prox", "FOGL-Nova"),
+        _ratio_columns("none"),
+        frozenset(("Oracle", name) for _, name in RATIOS[1:]),
+    ),
+    Table(3, "Exp 2: the Cornell 'others' set on the server", _KD_ROWS, _ratio_columns("cornell"), frozenset()),
+    Table(4, "Exp 3: the Jacquard set on the server", _KD_ROWS, _ratio_columns("jacquard"), frozenset()),
+    Table(
+        5,
+        "Exp 4: initial models (scratch, Cornell-pretrained, Jacquard-pretrained)",
+        ("FedAvg", "FedNova", "FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Avg", "FOGL-Nova", "FOGL-Dfusion"),
+        tuple(Column(f"scratch/{n}", r, "none") for r, n in EXTREMES)
+        + tuple(Column(f"{s}/{n}", r, s, init=s) for s in ("cornell", "jacquard") for r, n in EXTREMES),
+        frozenset((row, f"scratch/{n}") for row in _NEEDS_SERVER for _, n in EXTREMES),
+    ),
+    Table(
+        6,
+        "Exp 5: backbones, with the Cornell 'others' set on the server",
+        ("Oracle", "FedAvg", "FedNova", "FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Avg", "FOGL-Nova", "FOGL-Dfusion"),
+        tuple(Column(f"{b}/{n}", r, "cornell", backbone=b) for b in ("alexnet", "resnet50", "grconvnet") for r, n in EXTREMES),
+        frozenset(("Oracle", f"{b}/r=1.0") for b in ("alexnet", "resnet50", "grconvnet")),
+    ),
+)
+
+
+def canonical(spec: CellSpec) -> CellSpec:
+    """The same run whichever table asks: server data only where the run uses it."""
+    uses_server = spec.method not in ("oracle", "ensemble", *AVERAGE_BASED) or spec.variant != "none" or spec.init != "scratch"
+    return spec if uses_server else replace(spec, scenario="none")
+
+
+def cell_for(table: Table, row: str, column: Column) -> CellSpec | None:
+    """The cell behind one table entry (None where the paper has "-")."""
+    if (row, column.name) in table.missing:
+        return None
+    method, variant = ROW_METHODS[row]
+    return canonical(CellSpec(method, column.r, variant, column.scenario, column.backbone, column.init))
+
+
+def sweep_groups() -> dict[str, list[CellSpec]]:
+    """Unique cells grouped by the first table column that lists them (one DVC stage each);
+    columns whose cells all appear earlier get no group."""
+    seen: set[CellSpec] = set()
+    groups: dict[str, list[CellSpec]] = {}
+    for table in TABLES:
+        for column in table.columns:
+            cells = []
+            for row in table.rows:
+                spec = cell_for(table, row, column)
+                if spec is not None and spec not in seen:
+                    seen.add(spec)
+                    cells.append(spec)
+            if cells:
+                groups[group_name(table, column)] = cells
+    return groups
+
+
+def group_name(table: Table, column: Column) -> str:
+    return f"table{table.number}-{column.name.replace('/', '-').replace('=', '')}"
+
+
+def load_paper() -> dict[tuple[int, str, str], float | None]:
+    with PAPER_CSV.open() as f:
+        return {(int(r["table"]), r["algorithm"], r["column"]): None if r["value"] == "-" else float(r["value"]) for r in csv.DictReader(f)}
+
+
+# ----------------------------------------------------------------------------- rendering
+
+
+def table_values(table: Table, accuracy: dict[str, float]) -> list[list[float | None]]:
+    """Our accuracy (%) per row and column (``accuracy``: cell label -> final accuracy); None = "-"."""
+    out = []
+    for row in table.rows:
+        values = []
+        for column in table.columns:
+            spec = cell_for(table, row, column)
+            values.append(None if spec is None else accuracy.get(spec.label))
+        out.append(values)
+    return out
+
+
+def _fmt(v: float | None) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.2f}"
+
+
+def render_markdown(table: Table, values) -> str:
+    head = "| Algorithm | " + " | ".join(c.name for c in table.columns) + " |"
+    lines = [f"**Table {_roman(table.number)}.** {table.title} (grasp accuracy, %)", "", head, "|" + "---|" * (len(table.columns) + 1)]
+    for row, vals in zip(table.rows, values):
+        lines.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def render_csv_rows(table: Table, values) -> list[list[str]]:
+    rows = [["algorithm", *[c.name for c in table.columns]]]
+    rows += [[row, *[_fmt(v) for v in vals]] for row, vals in zip(table.rows, values)]
+    return rows
+
+
+def render_latex(table: Table, values) -> str:
+    cols = "l" + "r" * len(table.columns)
+    body = "\n".join(f"{row} & " + " & ".join(_fmt(v) for v in vals) + r" \\" for row, vals in zip(table.rows, values))
+    header = " & ".join(["Algorithm", *[c.name.replace("r=", "$r=$") for c in table.columns]]) + r" \\"
+    return (
+        "\\begin{table}[t]\n\\centering\n"
+        f"\\caption{{{table.title} (grasp accuracy, \\%)}}\n"
+        f"\\begin{{tabular}}{{{cols}}}\n\\hline\n{header}\n\\hline\n{body}\n\\hline\n\\end{{tabular}}\n\\end{{table}}\n"
+    )
+
+
+def render_side_by_side(table: Table, values, paper) -> str:
+    head = "| Algorithm | " + " | ".join(f"{c.name} ours / paper" for c in table.columns) + " |"
+    lines = [f"### Table {_roman(table.number)}: {table.title}", "", head, "|" + "---|" * (len(table.columns) + 1)]
+    for row, vals in zip(table.rows, values):
+        cells = [f"{_fmt(v)} / {_fmt(paper.get((table.number, row, c.name)))}" for c, v in zip(table.columns, vals)]
+        lines.append(f"| {row} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _roman(n: int) -> str:
+    return {2: "II", 3: "III", 4: "IV", 5: "V", 6: "VI"}[n]
+
+
+def all_cells() -> Iterable[CellSpec]:
+    for cells in sweep_groups().values():
+        yield from cells

@@ -1,0 +1,169 @@
+"""MLflow logging: the only module that imports mlflow.
+
+Every cell (and every focus run) becomes one MLflow run with its parameters, per-round metrics
+(logged in batches), the FOGL Step-1 record and heatmap, and the final models; FOGL runs get
+nested runs for Step 1 and each Step-2 cluster. Tags carry the git commit, the DVC stage and the
+DVC experiment name (``DVC_EXP_NAME``). The default store is ``sqlite:///<repo>/mlflow.db`` with
+artifacts in ``<repo>/mlartifacts`` (absolute paths, so queued experiments log into the same
+store). Only the stage's main process writes to the store.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+EXPERIMENT = "fogl"
+
+
+def repo_root() -> Path:
+    """The repository the pipeline runs in: DVC runs every stage from its root."""
+    return Path.cwd()
+
+
+def default_tracking_uri(root: Path | None = None) -> str:
+    return f"sqlite:///{((root or repo_root()) / 'mlflow.db').resolve()}"
+
+
+def _quiet() -> None:
+    import logging
+
+    os.environ.setdefault("MLFLOW_ENABLE_ARTIFACTS_PROGRESS_BAR", "false")
+    logging.getLogger("mlflow").setLevel(logging.ERROR)
+    logging.getLogger("alembic").setLevel(logging.ERROR)
+
+
+def init_store(uri: str | None = None, root: Path | None = None, experiment: str = EXPERIMENT) -> str:
+    """Create (once) the store and the experiment; returns the experiment id."""
+    _quiet()
+    import mlflow
+
+    root = root or repo_root()
+    uri = uri or os.environ.get("MLFLOW_TRACKING_URI") or default_tracking_uri(root)
+    mlflow.set_tracking_uri(uri)
+    exp = mlflow.get_experiment_by_name(experiment)
+    if exp is None:
+        artifacts = (root / "mlartifacts").resolve()
+        artifacts.mkdir(parents=True, exist_ok=True)
+        return mlflow.create_experiment(experiment, artifact_location=artifacts.as_uri())
+    return exp.experiment_id
+
+
+def git_commit(root: Path | None = None) -> str:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=root or repo_root(), capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def _tags(stage: str, extra: dict | None = None) -> dict:
+    tags = {"git_commit": git_commit(), "dvc_stage": stage, "dvc_exp_name": os.environ.get("DVC_EXP_NAME", "")}
+    tags.update(extra or {})
+    return tags
+
+
+def _log_batch(client, run_id: str, metrics: list[tuple[str, float, int]], params: dict | None = None) -> None:
+    from mlflow.entities import Metric, Param
+
+    now = int(time.time() * 1000)
+    ms = [Metric(k, float(v), now, int(step)) for k, v, step in metrics if v is not None]
+    ps = [Param(k, str(v)[:500]) for k, v in (params or {}).items()]
+    # the REST limits: 1000 metrics / 100 params per call
+    for i in range(0, max(len(ms), 1), 1000):
+        client.log_batch(run_id, metrics=ms[i : i + 1000], params=ps if i == 0 else [])
+
+
+def settings_params(settings) -> dict:
+    t = settings.train
+    return {
+        "seed": settings.seed,
+        "rounds": settings.rounds,
+        "local_epochs": t.epochs,
+        "batch_size": t.batch_size,
+        "optimizer": t.optimizer,
+        "lr": t.lr,
+        "lr_decay": t.lr_decay,
+        "image_size": settings.model.image_size,
+        "channel_size": settings.model.channel_size,
+        "n_robots": settings.partition.n_robots,
+        "prox_mu": settings.prox_mu,
+        "beta": settings.fogl.beta,
+        "gamma": settings.fogl.gamma,
+        "step1_max_rounds": settings.fogl.step1_max_rounds,
+        "bandwidth": settings.fogl.bandwidth,
+        "aux_margin": settings.fogl.aux_margin,
+    }
+
+
+def log_cell(result, settings, stage: str, model_files: list[Path] = (), ensemble_model=None, extra_tags: dict | None = None) -> str:
+    """Log one finished cell (a :class:`fogl.cells.CellResult`); returns the run id."""
+    _quiet()
+    import mlflow
+    from mlflow.tracking import MlflowClient
+
+    from .plots import cross_evaluation_heatmap
+
+    client = MlflowClient()
+    exp_id = init_store()
+    spec = result.spec
+    tags = _tags(stage, {"cell": spec.label, **(extra_tags or {})})
+    with mlflow.start_run(experiment_id=exp_id, run_name=spec.label, tags=tags) as run:
+        rid = run.info.run_id
+        params = {f"cell.{k}": v for k, v in result.summary().items() if k in ("method", "variant", "r", "scenario", "backbone", "init")}
+        params.update(settings_params(settings))
+        metrics = []
+        for h in result.history:
+            step = h["round"] + 1
+            metrics += [("test_accuracy", h["accuracy"], step), ("mean_local_loss", h["mean_loss"], step), ("bytes_down", h["bytes_down"], step), ("bytes_up", h["bytes_up"], step)]
+        summary = result.summary()
+        for key in ("accuracy", "seconds", "bytes_down", "bytes_up", "step1_rounds", "ari_category", "ari_home_office"):
+            if key in summary:
+                metrics.append((f"final_{key}" if key in ("accuracy",) else f"total_{key}" if key.startswith("bytes") else key, summary[key], 0))
+        if result.fogl:
+            metrics += [("n_clusters", len(result.fogl["clusters"]), 0), ("n_eliminated", len(result.fogl["eliminated"]), 0)]
+        _log_batch(client, rid, metrics, params)
+        with tempfile.TemporaryDirectory() as tmp:
+            tmp = Path(tmp)
+            (tmp / "history.json").write_text(json.dumps(result.history, indent=1))
+            client.log_artifact(rid, str(tmp / "history.json"))
+            for f in model_files:
+                client.log_artifact(rid, str(f), artifact_path="models")
+            if ensemble_model is not None:
+                mlflow.pytorch.log_model(ensemble_model, name="fogl_model", pip_requirements=["torch"])
+            if result.fogl:
+                _log_fogl_children(client, exp_id, rid, result, tags, tmp, cross_evaluation_heatmap)
+    return rid
+
+
+def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatmap) -> None:
+    import mlflow
+
+    fogl = result.fogl
+    names = fogl["dominant_categories"]
+    (tmp / "step1.json").write_text(json.dumps(fogl["step1"], indent=1))
+    client.log_artifact(parent_id, str(tmp / "step1.json"))
+    last = fogl["step1"][-1]
+    if last["matrix"] is not None:
+        heatmap(last["matrix"], last["labels"], names, tmp / "cross_evaluation.png", title=f"{result.spec.label}: M at Step-1 round {last['round'] + 1}")
+        client.log_artifact(parent_id, str(tmp / "cross_evaluation.png"))
+    child_tags = dict(tags)  # nested=True adds the parent link
+    with mlflow.start_run(experiment_id=exp_id, run_name="step1", nested=True, tags=child_tags) as step1:
+        metrics = []
+        for r, h in zip(fogl["step1"], result.history):
+            step = r["round"] + 1
+            metrics += [("test_accuracy", h["accuracy"], step), ("n_clusters", len({l for l in r["labels"] if l >= 0}), step), ("n_eliminated", len(r["eliminated"]), step)]
+        _log_batch(client, step1.info.run_id, metrics, {"rounds": fogl["step1_rounds"]})
+        for k, r in enumerate(fogl["step1"]):
+            if r["matrix"] is not None:
+                path = tmp / f"M_round{r['round'] + 1}.png"
+                heatmap(r["matrix"], r["labels"], names, path, title=f"Step-1 round {r['round'] + 1}")
+                client.log_artifact(step1.info.run_id, str(path), artifact_path="heatmaps")
+    for c, members in enumerate(fogl["clusters"]):
+        with mlflow.start_run(experiment_id=exp_id, run_name=f"step2-cluster{c}", nested=True, tags=child_tags) as child:
+            params = {"members": members, "categories": [names[m] for m in members], "weight": fogl["cluster_weights"][c]}
+            acc = fogl.get("cluster_accuracy", [None] * len(fogl["clusters"]))[c]
+            _log_batch(client, child.info.run_id, [("cluster_model_test_accuracy", acc, 0)], params)
