@@ -1,0 +1,115 @@
+"""The whole pipeline, tiny: `dvc repro` through the tables, `dvc exp run -S r=0.75`, and the
+MLflow store read back through a real `mlflow server` on 127.0.0.1 (REST API)."""
+
+import csv
+import json
+import socket
+import subprocess
+import time
+import urllib.request
+
+import pytest
+
+from fogl.tables import TABLES
+
+from .e2e import make_repo_copy, run, stage_env
+
+pytestmark = pytest.mark.slow
+
+TINY_PIPELINE = {
+    "generate": {"jacquard_objects": 3, "jacquard_scenes_per_object": 1},
+    "prepare": {"size_px": 16},
+    "partition": {"n_robots": 3},
+    "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
+    "train": {"rounds": 2, "local_epochs": 1},
+    "regressors": {"rounds": 2, "local_epochs": 1, "batch_size": 4},
+    "distill": {"steps": 1},
+    "server": {"aux_copies": 2},
+    "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
+    "pretrain": {"epochs": 1},
+}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def rest(port: int, path: str, body: dict | None = None) -> dict:
+    url = f"http://127.0.0.1:{port}/api/2.0/mlflow/{path}"
+    data = json.dumps(body).encode() if body is not None else None
+    req = urllib.request.Request(url, data=data, headers={"Content-Type": "application/json"}, method="POST" if body is not None else "GET")
+    with urllib.request.urlopen(req, timeout=30) as r:
+        return json.loads(r.read())
+
+
+def test_tiny_pipeline_end_to_end(tmp_path):
+    repo = make_repo_copy(tmp_path / "repo", TINY_PIPELINE)
+    for stale in ("reports/tables", "reports/metrics.json"):
+        subprocess.run(["rm", "-rf", str(repo / stale)], check=True)
+    run(["dvc", "repro"], repo, timeout=1500)
+
+    # the five tables, in the paper's layout
+    for table in TABLES:
+        with (repo / "reports" / "tables" / f"table{table.number}.csv").open() as f:
+            rows = list(csv.reader(f))
+        assert rows[0] == ["algorithm", *[c.name for c in table.columns]]
+        assert [r[0] for r in rows[1:]] == list(table.rows)
+        for row in rows[1:]:
+            for value in row[1:]:
+                assert value == "-" or 0.0 <= float(value) <= 100.0
+        assert (repo / "reports" / "tables" / f"table{table.number}.tex").read_text().startswith("\\begin{table}")
+        assert "| Algorithm |" in (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
+    side = (repo / "reports" / "tables" / "paper_vs_ours.md").read_text()
+    assert "The paper's claims, checked" in side and "92.16" in side
+    metrics = json.loads((repo / "reports" / "metrics.json").read_text())
+    for key in ("fogl_accuracy", "base_accuracy", "step1_rounds", "n_clusters", "eliminated", "ari_category"):
+        assert key in metrics
+
+    # a variant reruns only the focus path
+    out = run(["dvc", "exp", "run", "-S", "r=0.75"], repo, timeout=900).stdout
+    assert "Running stage 'partition'" in out and "Running stage 'step1'" in out
+    assert "cells@" not in out and "Running stage 'tables'" not in out
+    shown = json.loads(run(["dvc", "exp", "show", "--json"], repo).stdout)
+    assert "0.75" in json.dumps(shown)
+
+    # MLflow: a real server over the store, read through its REST API
+    port = free_port()
+    server = subprocess.Popen(
+        ["mlflow", "server", "--backend-store-uri", f"sqlite:///{repo / 'mlflow.db'}", "--host", "127.0.0.1", "--port", str(port), "--workers", "1"],
+        cwd=repo, env=stage_env(repo), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    try:
+        for _ in range(120):
+            try:
+                urllib.request.urlopen(f"http://127.0.0.1:{port}/health", timeout=2)
+                break
+            except OSError:
+                time.sleep(1)
+        exp = rest(port, "experiments/get-by-name?experiment_name=fogl")["experiment"]
+        runs = []
+        token = None
+        while True:
+            page = rest(port, "runs/search", {"experiment_ids": [exp["experiment_id"]], "max_results": 1000, **({"page_token": token} if token else {})})
+            runs += page.get("runs", [])
+            token = page.get("next_page_token")
+            if not token:
+                break
+        names = [r["info"]["run_name"] for r in runs]
+        cells = [r for r in runs if any(t["key"] == "cell" for t in r["data"].get("tags", []))]
+        assert len({n for n in names if "|" in n}) >= 230  # every cell of the sweep (and the focus runs)
+        fogl_run = next(r for r in cells if r["info"]["run_name"].startswith("fogl-fedavg|r=1|server=none"))
+        history = rest(port, f"metrics/get-history?run_id={fogl_run['info']['run_id']}&metric_key=test_accuracy")["metrics"]
+        assert [m["step"] for m in history] == [1, 2]
+        files = {f["path"] for f in rest(port, f"artifacts/list?run_id={fogl_run['info']['run_id']}")["files"]}
+        assert {"history.json", "step1.json", "cross_evaluation.png", "models"} <= files
+        children = [r for r in runs if any(t["key"] == "mlflow.parentRunId" and t["value"] == fogl_run["info"]["run_id"] for t in r["data"].get("tags", []))]
+        assert "step1" in {c["info"]["run_name"] for c in children} and any(c["info"]["run_name"].startswith("step2-cluster") for c in children)
+        tags = {t["key"]: t["value"] for t in fogl_run["data"]["tags"]}
+        assert tags["dvc_stage"].startswith("cells@") and len(tags["git_commit"]) == 40
+        focus = [r for r in runs if any(t["key"] == "focus" for t in r["data"].get("tags", []))]
+        assert any(any(t["key"] == "dvc_exp_name" and t["value"] for t in r["data"]["tags"]) for r in focus)
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
