@@ -133,7 +133,11 @@ def log_cell(result, settings, stage: str, model_files: list[Path] = (), ensembl
             for f in model_files:
                 client.log_artifact(rid, str(f), artifact_path="models")
             if ensemble_model is not None:
-                mlflow.pytorch.log_model(ensemble_model, name="fogl_model", pip_requirements=["torch"])
+                import numpy as np
+
+                size = ensemble_model.image_size
+                example = np.zeros((1, 4, size, size), dtype=np.float32)  # (B, depth+RGB, S, S)
+                mlflow.pytorch.log_model(ensemble_model, name="fogl_model", input_example=example, pip_requirements=["torch"])
             if result.fogl:
                 _log_fogl_children(client, exp_id, rid, result, tags, tmp, cross_evaluation_heatmap)
     return rid

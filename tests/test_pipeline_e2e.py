@@ -70,7 +70,7 @@ def test_tiny_pipeline_end_to_end(tmp_path):
     # a variant reruns only the focus path
     out = run(["dvc", "exp", "run", "-S", "r=0.75"], repo, timeout=900).stdout
     assert "Running stage 'partition'" in out and "Running stage 'step1'" in out
-    assert "cells@" not in out and "Running stage 'tables'" not in out
+    assert "Running stage 'cells@" not in out and "Running stage 'tables'" not in out
     shown = json.loads(run(["dvc", "exp", "show", "--json"], repo).stdout)
     assert "0.75" in json.dumps(shown)
 
