@@ -233,13 +233,20 @@ class Settings:
             aux_chunks=f.get("aux_chunks", int, low=1),
             ensemble=f.get("ensemble", str, choices=ENSEMBLE_WEIGHTS),
         )
+        rounds = t.get("rounds", int, low=1)
+        regressor_rounds = p.section("regressors").get("rounds", int, low=1)
+        if fogl.step1_max_rounds >= min(rounds, regressor_rounds):
+            raise ConfigError(
+                f"{p.source}: fogl.step1_max_rounds = {fogl.step1_max_rounds} leaves no round for FOGL's Step 2 "
+                f"(train.rounds = {rounds}, regressors.rounds = {regressor_rounds}); make it smaller"
+            )
         distill = DistillConfig(d.get("steps", int, low=0), d.get("batch_size", int, low=2), d.get("lr", float, low=0.0, low_open=True), d.get("gt_weight", float, low=0.0))
         return cls(
             seed=p.get("seed", int, low=0),
             partition=PartitionConfig.from_params(p),
             model=model,
             train=train,
-            rounds=t.get("rounds", int, low=1),
+            rounds=rounds,
             evaluate_every=t.get("evaluate_every", int, low=1),
             prox_mu=p.section("fedprox").get("mu", float, low=0.0),
             distill=distill,
@@ -248,5 +255,5 @@ class Settings:
             pretrain_epochs=p.section("pretrain").get("epochs", int, low=1),
             torch_threads=p.section("compute").get("torch_threads", int, low=1),
             regressor_train=replace(train, epochs=g.get("local_epochs", int, low=1), batch_size=g.get("batch_size", int, low=2)),
-            regressor_rounds=g.get("rounds", int, low=1),
+            regressor_rounds=regressor_rounds,
         )

@@ -65,3 +65,14 @@ def test_repository_params_are_valid():
 
     for cfg in (DataConfig, GenerateConfig, PrepareConfig, PartitionConfig, Settings):
         cfg.from_params(p)
+
+
+def test_step1_cap_must_leave_room_for_step2():
+    from pathlib import Path
+
+    from fogl.config import Settings
+
+    p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
+    p.data["fogl"]["step1_max_rounds"] = p.data["train"]["rounds"]
+    with pytest.raises(ConfigError, match="fogl.step1_max_rounds = .* leaves no round for FOGL's Step 2"):
+        Settings.from_params(p)
