@@ -161,11 +161,10 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
             step = r["round"] + 1
             metrics += [("test_accuracy", h["accuracy"], step), ("n_clusters", len({l for l in r["labels"] if l >= 0}), step), ("n_eliminated", len(r["eliminated"]), step)]
         _log_batch(client, step1.info.run_id, metrics, {"rounds": fogl["step1_rounds"]})
-        for k, r in enumerate(fogl["step1"]):
-            if r["matrix"] is not None:
-                path = tmp / f"M_round{r['round'] + 1}.png"
-                heatmap(r["matrix"], r["labels"], names, path, title=f"Step-1 round {r['round'] + 1}")
-                client.log_artifact(step1.info.run_id, str(path), artifact_path="heatmaps")
+        # every round's M is in step1.json; one picture (the last round, which Step 2 used) is enough
+        client.log_artifact(step1.info.run_id, str(tmp / "step1.json"))
+        if (tmp / "cross_evaluation.png").exists():
+            client.log_artifact(step1.info.run_id, str(tmp / "cross_evaluation.png"))
     for c, members in enumerate(fogl["clusters"]):
         with mlflow.start_run(experiment_id=exp_id, run_name=f"step2-cluster{c}", nested=True, tags=child_tags) as child:
             params = {"members": members, "categories": [names[m] for m in members], "weight": fogl["cluster_weights"][c]}

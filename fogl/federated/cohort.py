@@ -43,12 +43,16 @@ def can_train_together(model, robots: Sequence[Robot], cfg: TrainConfig) -> bool
     )
 
 
-def train_robots(model, robots: Sequence[Robot], global_state: State, round_idx: int, prox_mu: float, cohort: bool = True) -> list[LocalUpdate]:
-    """Every robot's local update for one round (stacked when possible, else one by one)."""
+def train_robots(model, robots: Sequence[Robot], start: State | Sequence[State], round_idx: int, prox_mu: float, cohort: bool = True) -> list[LocalUpdate]:
+    """Every robot's local update for one round (stacked when possible, else one by one).
+
+    ``start`` is the global model, or one start model per robot (FOGL's Step-2 clusters each
+    send their own)."""
+    starts = [start] * len(robots) if isinstance(start, dict) else list(start)
     cfg = robots[0].cfg
     if cohort and can_train_together(model, robots, cfg):
-        return train_cohort(model, robots, global_state, round_idx, prox_mu)
-    return [robot.train(model, global_state, round_idx, prox_mu) for robot in robots]
+        return train_cohort(model, robots, starts, round_idx, prox_mu)
+    return [robot.train(model, s, round_idx, prox_mu) for robot, s in zip(robots, starts)]
 
 
 def _stack_cache(model: GRConvNet) -> dict[int, GRConvNet]:
@@ -64,7 +68,7 @@ def _stack(model: GRConvNet, n: int) -> GRConvNet:
     return cache[n]
 
 
-def train_cohort(model: GRConvNet, robots: Sequence[Robot], global_state: State, round_idx: int, prox_mu: float) -> list[LocalUpdate]:
+def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Sequence[State], round_idx: int, prox_mu: float) -> list[LocalUpdate]:
     cfg: TrainConfig = robots[0].cfg
     b = cfg.batch_size
     rngs = [r.rng(round_idx) for r in robots]
@@ -73,9 +77,11 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], global_state: State,
     per_epoch = [math.ceil(len(r.train_data) / b) for r in robots]
     order = sorted(range(len(robots)), key=lambda k: (-per_epoch[k], k))  # active robots = a prefix
     n = len(robots)
+    starts = [start] * n if isinstance(start, dict) else list(start)
+    ordered = [starts[k] for k in order]
     names = {name for name, _ in model.named_parameters()}
-    params = {k: _stacked(v, n).requires_grad_(True) for k, v in global_state.items() if k in names}
-    buffers = {k: _stacked(v, n) for k, v in global_state.items() if v.dim() > 0 and k not in names}
+    params = {k: _stacked([s[k] for s in ordered]).requires_grad_(True) for k, v in starts[0].items() if k in names}
+    buffers = {k: _stacked([s[k] for s in ordered]) for k, v in starts[0].items() if v.dim() > 0 and k not in names}
     rows = {k: v.shape[0] // n for k, v in {**params, **buffers}.items()}
     anchor = {k: v.detach().clone() for k, v in params.items()} if prox_mu > 0 else None
     exp_avg = {k: torch.zeros_like(v) for k, v in params.items()}
@@ -122,7 +128,7 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], global_state: State,
     updates: list[LocalUpdate] = [None] * n  # type: ignore[list-item]
     for pos, k in enumerate(order):
         state = {}
-        for key, ref in global_state.items():
+        for key, ref in starts[k].items():
             if key in params:
                 state[key] = params[key].detach()[pos * rows[key] : (pos + 1) * rows[key]].clone()
             elif key in buffers:
@@ -133,9 +139,9 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], global_state: State,
     return updates
 
 
-def _stacked(t: torch.Tensor, n: int) -> torch.Tensor:
-    """``n`` copies concatenated along dim 0 (channels-last for conv weights, as the model keeps them)."""
-    out = torch.cat([t.detach()] * n).clone()
+def _stacked(tensors: Sequence[torch.Tensor]) -> torch.Tensor:
+    """The robots' tensors concatenated along dim 0 (channels-last for conv weights, as the model keeps them)."""
+    out = torch.cat([t.detach() for t in tensors]).clone()
     return out.contiguous(memory_format=torch.channels_last) if out.dim() == 4 else out
 
 

@@ -29,7 +29,7 @@ import numpy as np
 from ..federated.algorithms import Strategy
 from ..federated.data import GraspData
 from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, raw_outputs
-from ..federated.loop import RoundHook, RoundRecord, run_rounds
+from ..federated.loop import RoundHook, RoundRecord, federated_round, run_rounds
 from ..federated.messages import EvaluationReport, EvaluationRequest, LocalUpdate, State, state_bytes
 from ..federated.robot import Robot
 from ..federated.server import Server
@@ -266,17 +266,11 @@ def run_step2(strategy: Strategy, cfg: FoglConfig, model: GraspModel, robots: Se
     steps = range(remaining)
     for t in progress(steps) if progress and remaining else steps:
         round_idx = t1 + t
-        down = up = 0
-        losses = []
-        for c, members in enumerate(clusters):
-            res = run_rounds(strategy, model, members, server, states[c], 1, test, evaluate_every=0, round_offset=round_idx)
-            states[c] = res.state
-            rec = res.history[0]
-            down, up = down + rec.bytes_down, up + rec.bytes_up
-            losses.append(rec.mean_loss)
+        # all clusters' robots train side by side; each cluster aggregates on its own
+        states, mean_loss, down, up, _ = federated_round(strategy, model, clusters, states, server, round_idx)
         evaluate = t == remaining - 1 or (evaluate_every > 0 and (round_idx + 1) % evaluate_every == 0)
         acc = ensemble_accuracy(model, states, test, weights) if evaluate else None
-        history.append(RoundRecord(round_idx, acc, float(np.mean(losses)), down, up, {"clusters": len(clusters)}))
+        history.append(RoundRecord(round_idx, acc, mean_loss, down, up, {"clusters": len(clusters)}))
     return states, weights, history
 
 

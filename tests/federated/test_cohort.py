@@ -60,3 +60,16 @@ def test_rounds_agree_with_and_without_the_cohort():
 def test_fallback_cases():
     env, _ = tiny_env(model="resnet50")
     assert not can_train_together(env.model, env.robots, env.robots[0].cfg)
+
+
+def test_cohort_with_one_start_model_per_robot():
+    """FOGL's Step 2 trains every cluster's robots side by side, each from its cluster's model."""
+    from fogl.experiment import initial_state
+
+    env, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=1, r=1.0)
+    s1 = env.robots[0].train(env.model, s0, 0).state
+    starts = [s0, s1, s1, s0]
+    loop = [r.train(env.model, s, 5, 0.1) for r, s in zip(env.robots, starts)]
+    fast = train_cohort(env.model, env.robots, starts, 5, 0.1)
+    for a, b in zip(loop, fast):
+        compare(a.state, b.state, atol=1e-5)
