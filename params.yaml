@@ -82,10 +82,11 @@ fogl:
   aux_eval_images: 64      # server images each local model is scored on (fixed, seeded); 0 = all
   ensemble: uniform        # uniform | size
 
-regressors:                # Exp 5's AlexNet and ResNet-50: their own, smaller budget at this scale
-  rounds: 4
+regressors:                # Exp 5's AlexNet and ResNet-50: their own, much smaller budget at this scale
+  rounds: 2
   local_epochs: 1
   batch_size: 16
+  step1_max_rounds: 1      # FOGL's Step-1 cap for them (< rounds)
 
 pretrain:
   epochs: 10               # Exp 4: central training on the server's set before federating

@@ -100,13 +100,22 @@ def model_config(settings: Settings, backbone: str) -> ModelConfig:
     return replace(settings.model, name=backbone)
 
 
+_PRETRAINED: dict = {}
+
+
 def start_state(spec: CellSpec, env: Environment, settings: Settings, mc: ModelConfig, pretrain_data: GraspData | None) -> dict:
-    """Random (seeded) weights, or those weights trained centrally on the server's set (Exp 4)."""
+    """Random (seeded) weights, or those weights trained centrally on the server's set (Exp 4).
+
+    The pretrained model depends only on the server's set and the settings, not on the cell, so a
+    process computes it once per (init, settings) and reuses it."""
     state = initial_state(mc, settings.seed)
     if spec.init == "scratch":
         return state
-    rng = np.random.default_rng(np.random.SeedSequence([settings.seed, _STREAM_PRETRAIN]))
-    return local_train(env.model, state, pretrain_data, settings.train, rng, epochs=settings.pretrain_epochs).state
+    key = (spec.init, mc, settings.train, settings.pretrain_epochs, settings.seed, len(pretrain_data), tuple(pretrain_data.rows[:8].tolist()))
+    if key not in _PRETRAINED:
+        rng = np.random.default_rng(np.random.SeedSequence([settings.seed, _STREAM_PRETRAIN]))
+        _PRETRAINED[key] = local_train(env.model, state, pretrain_data, settings.train, rng, epochs=settings.pretrain_epochs).state
+    return {k: v.clone() for k, v in _PRETRAINED[key].items()}
 
 
 def run_cell(spec: CellSpec, settings: Settings, cornell: PreparedDataset, jacquard: PreparedDataset | None, progress=None) -> CellResult:

@@ -168,6 +168,7 @@ class Settings:
     torch_threads: int
     regressor_train: "TrainConfig"  # Exp 5's AlexNet / ResNet-50 (the default scale shrinks them)
     regressor_rounds: int
+    regressor_step1_max_rounds: int
 
     def for_backbone(self, backbone: str) -> "Settings":
         """The settings a backbone trains with: the regressors have their own budget."""
@@ -175,7 +176,8 @@ class Settings:
 
         if backbone == "grconvnet":
             return self
-        return replace(self, train=self.regressor_train, rounds=self.regressor_rounds)
+        fogl = replace(self.fogl, step1_max_rounds=self.regressor_step1_max_rounds)
+        return replace(self, train=self.regressor_train, rounds=self.regressor_rounds, fogl=fogl)
 
     @classmethod
     def from_params(cls, p: Params) -> "Settings":
@@ -234,12 +236,11 @@ class Settings:
             ensemble=f.get("ensemble", str, choices=ENSEMBLE_WEIGHTS),
         )
         rounds = t.get("rounds", int, low=1)
-        regressor_rounds = p.section("regressors").get("rounds", int, low=1)
-        if fogl.step1_max_rounds >= min(rounds, regressor_rounds):
-            raise ConfigError(
-                f"{p.source}: fogl.step1_max_rounds = {fogl.step1_max_rounds} leaves no round for FOGL's Step 2 "
-                f"(train.rounds = {rounds}, regressors.rounds = {regressor_rounds}); make it smaller"
-            )
+        regressor_rounds = g.get("rounds", int, low=1)
+        regressor_cap = g.get("step1_max_rounds", int, low=1)
+        for cap_key, cap, budget_key, budget in (("fogl.step1_max_rounds", fogl.step1_max_rounds, "train.rounds", rounds), ("regressors.step1_max_rounds", regressor_cap, "regressors.rounds", regressor_rounds)):
+            if cap >= budget:
+                raise ConfigError(f"{p.source}: {cap_key} = {cap} leaves no round for FOGL's Step 2 ({budget_key} = {budget}); make it smaller")
         distill = DistillConfig(d.get("steps", int, low=0), d.get("batch_size", int, low=2), d.get("lr", float, low=0.0, low_open=True), d.get("gt_weight", float, low=0.0))
         return cls(
             seed=p.get("seed", int, low=0),
@@ -256,4 +257,5 @@ class Settings:
             torch_threads=p.section("compute").get("torch_threads", int, low=1),
             regressor_train=replace(train, epochs=g.get("local_epochs", int, low=1), batch_size=g.get("batch_size", int, low=2)),
             regressor_rounds=regressor_rounds,
+            regressor_step1_max_rounds=regressor_cap,
         )

@@ -10,9 +10,9 @@ from tqdm import tqdm
 from .errors import FoglError
 
 
-def progress(desc: str):
-    """A tqdm wrapper factory: ``progress("prepare")(items)``."""
-    return lambda items: tqdm(items, desc=desc, unit="img", leave=False, mininterval=1.0)
+def progress(desc: str, unit: str = "round"):
+    """A tqdm wrapper factory: ``progress("prepare", "img")(items)``."""
+    return lambda items: tqdm(items, desc=desc, unit=unit, leave=False, mininterval=1.0)
 
 
 def run(main: Callable[[], None]) -> None:

@@ -47,8 +47,8 @@ def prepared_sheet(prepared: dict, out: Path) -> None:
 def main() -> None:
     params = Params.load()
     data, cfg = DataConfig.from_params(params), PrepareConfig.from_params(params)
-    cornell = prepare_cornell_folder(data.cornell_dir, cfg.cornell_crop_px, cfg.size_px, data.category_map, progress("prepare cornell"))
-    jacquard = prepare_jacquard_folder(data.jacquard_dir, cfg.jacquard_crop_px, cfg.size_px, data.jacquard_depth, progress("prepare jacquard"))
+    cornell = prepare_cornell_folder(data.cornell_dir, cfg.cornell_crop_px, cfg.size_px, data.category_map, progress("prepare cornell", "img"))
+    jacquard = prepare_jacquard_folder(data.jacquard_dir, cfg.jacquard_crop_px, cfg.size_px, data.jacquard_depth, progress("prepare jacquard", "img"))
     for out, prepared, source, crop in ((CORNELL_OUT, cornell, data.cornell_dir, cfg.cornell_crop_px), (JACQUARD_OUT, jacquard, data.jacquard_dir, cfg.jacquard_crop_px)):
         meta = {"source": str(source), "crop_px": crop, "size_px": cfg.size_px, "images": len(prepared["rgb"]), "counts": prepared["counts"]}
         with atomic_dir(out) as tmp:

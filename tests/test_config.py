@@ -76,3 +76,7 @@ def test_step1_cap_must_leave_room_for_step2():
     p.data["fogl"]["step1_max_rounds"] = p.data["train"]["rounds"]
     with pytest.raises(ConfigError, match="fogl.step1_max_rounds = .* leaves no round for FOGL's Step 2"):
         Settings.from_params(p)
+    p.data["fogl"]["step1_max_rounds"] = 1
+    p.data["regressors"]["step1_max_rounds"] = p.data["regressors"]["rounds"]
+    with pytest.raises(ConfigError, match="regressors.step1_max_rounds = .* leaves no round"):
+        Settings.from_params(p)

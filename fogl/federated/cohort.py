@@ -145,28 +145,41 @@ def _stacked(tensors: Sequence[torch.Tensor]) -> torch.Tensor:
     return out.contiguous(memory_format=torch.channels_last) if out.dim() == 4 else out
 
 
+def _robot_rows(t: torch.Tensor, m: int, copy_ok: bool = False) -> torch.Tensor:
+    """``t`` as ``(m, -1)``, one row per robot; a view (so updates land in ``t``) unless ``copy_ok``.
+    Channels-last conv weights are contiguous once their channel axis is moved last."""
+    if t.dim() == 4:
+        t = t.permute(0, 2, 3, 1)
+    return t.reshape(m, -1) if copy_ok else t.view(m, -1)
+
+
 def _optimizer_step(cfg: TrainConfig, params, grads, exp_avg, exp_avg_sq, steps, rows, m, lr) -> None:
-    """One step for the first ``m`` robots of the stack, with torch's Adam / SGD arithmetic."""
+    """One step for the first ``m`` robots of the stack, with torch's Adam / SGD arithmetic.
+
+    Each tensor is viewed as ``(m, -1)`` (robot-major), so per-robot quantities (Adam's bias
+    corrections from each robot's own step count) broadcast as an ``(m, 1)`` column."""
+    if cfg.optimizer == "adam":
+        b1, b2 = ADAM_BETAS
+        t = torch.as_tensor(steps[:m], dtype=torch.float32).view(m, 1)
+        step_size = lr / (1 - b1**t)
+        bias2_sqrt = torch.sqrt(1 - b2**t)
+    else:
+        first = torch.as_tensor(steps[:m] == 1).view(m, 1)
     for (key, p), grad in zip(params.items(), grads):
         n_rows = rows[key] * m
-        w = p.data[:n_rows]
-        gr = grad[:n_rows]
+        w = _robot_rows(p.data[:n_rows], m)
+        gr = _robot_rows(grad[:n_rows], m, copy_ok=True)
         if cfg.weight_decay:
             gr = gr.add(w, alpha=cfg.weight_decay)
         if cfg.optimizer == "adam":
-            b1, b2 = ADAM_BETAS
-            t = torch.as_tensor(np.repeat(steps[:m], rows[key]), dtype=w.dtype).view(-1, *([1] * (w.dim() - 1)))
-            mom, sq = exp_avg[key][:n_rows], exp_avg_sq[key][:n_rows]
+            mom, sq = _robot_rows(exp_avg[key][:n_rows], m), _robot_rows(exp_avg_sq[key][:n_rows], m)
             mom.lerp_(gr, 1 - b1)
             sq.mul_(b2).addcmul_(gr, gr, value=1 - b2)
-            step_size = lr / (1 - b1**t)
-            denom = (sq.sqrt() / torch.sqrt(1 - b2**t)).add_(ADAM_EPS)
+            denom = (sq.sqrt() / bias2_sqrt).add_(ADAM_EPS)
             w.addcdiv_(mom * step_size, denom, value=-1.0)
-        else:  # SGD with momentum (torch: the first step's buffer is the gradient)
-            buf = exp_avg[key][:n_rows]
-            first = torch.as_tensor(np.repeat(steps[:m] == 1, rows[key])).view(-1, *([1] * (w.dim() - 1)))
-            if cfg.momentum:
-                buf.copy_(torch.where(first, gr, buf * cfg.momentum + gr))
-                w.add_(buf, alpha=-lr)
-            else:
-                w.add_(gr, alpha=-lr)
+        elif cfg.momentum:  # SGD with momentum (torch: the first step's buffer is the gradient)
+            buf = _robot_rows(exp_avg[key][:n_rows], m)
+            buf.copy_(torch.where(first, gr, buf * cfg.momentum + gr))
+            w.add_(buf, alpha=-lr)
+        else:
+            w.add_(gr, alpha=-lr)

@@ -26,14 +26,37 @@ def raw_outputs(model: GraspModel, state: State | None, inputs: torch.Tensor) ->
         return torch.cat([model(inputs[i : i + EVAL_BATCH]) for i in range(0, len(inputs), EVAL_BATCH)])
 
 
+def many_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tensor) -> list[torch.Tensor]:
+    """Raw outputs of several models on the same inputs.
+
+    GR-ConvNets run as one stacked network (:meth:`GRConvNet.stacked`, eval mode): one pass for
+    all models instead of one state load and pass each. Equal to :func:`raw_outputs` per state up
+    to float rounding (tests/federated/test_evaluation.py)."""
+    from ..models.grconvnet import GRConvNet
+
+    if not (isinstance(model, GRConvNet) and model.groups == 1 and len(states) > 1):
+        return [raw_outputs(model, s, inputs) for s in states]
+    from torch.func import functional_call
+
+    n = len(states)
+    if not hasattr(model, "_eval_stacks"):
+        model._eval_stacks = {}
+    stack = model._eval_stacks.setdefault(n, model.stacked(n).eval())
+    packed = {k: torch.cat([s[k] for s in states]) for k, v in states[0].items() if v.dim() > 0}
+    outs = []
+    with torch.inference_mode():
+        for i in range(0, len(inputs), EVAL_BATCH):
+            x = inputs[i : i + EVAL_BATCH]
+            y = functional_call(stack, packed, (x.repeat(1, n, 1, 1),))
+            outs.append(y.view(len(x), n, -1, *y.shape[2:]))
+    y = torch.cat(outs)
+    return [y[:, k] for k in range(n)]
+
+
 def ensemble_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tensor, weights: Sequence[float] | None = None) -> torch.Tensor:
     """Weighted mean of raw outputs over models (uniform by default)."""
     w = np.full(len(states), 1.0 / len(states)) if weights is None else np.asarray(weights, float) / np.sum(weights)
-    total = None
-    for state, wi in zip(states, w):
-        out = raw_outputs(model, state, inputs) * float(wi)
-        total = out if total is None else total + out
-    return total
+    return sum(out * float(wi) for out, wi in zip(many_outputs(model, states, inputs), w))
 
 
 def correct_from_outputs(model: GraspModel, outputs: torch.Tensor, data: GraspData) -> np.ndarray:

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..federated.algorithms import Strategy
 from ..federated.data import GraspData
-from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, raw_outputs
+from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, many_outputs
 from ..federated.loop import RoundHook, RoundRecord, federated_round, run_rounds
 from ..federated.messages import EvaluationReport, EvaluationRequest, LocalUpdate, State, state_bytes
 from ..federated.robot import Robot
@@ -81,8 +81,9 @@ def evaluate_on_robots(model: GraspModel, robots: Sequence[Robot], request: Eval
     pooled = GraspData.concat([r.validation for r in robots])
     bounds = np.cumsum([0] + [len(r.validation) for r in robots])
     reports = [EvaluationReport(r.id) for r in robots]
-    for token, state in request.models.items():
-        ok = correct_from_outputs(model, raw_outputs(model, state, pooled.inputs), pooled)
+    tokens = list(request.models)
+    for token, outputs in zip(tokens, many_outputs(model, [request.models[t] for t in tokens], pooled.inputs)):
+        ok = correct_from_outputs(model, outputs, pooled)
         for k, report in enumerate(reports):
             report.accuracy[token] = 100.0 * float(ok[bounds[k] : bounds[k + 1]].mean())
     return reports
@@ -148,8 +149,8 @@ class CrossEvaluation(RoundHook):
     def aux_profile(self, updates: Sequence[LocalUpdate]) -> tuple[np.ndarray, np.ndarray]:
         """Per-chunk auxiliary accuracy (N, chunks) and overall auxiliary accuracy (N,), percent."""
         profile, overall = [], []
-        for u in updates:
-            ok = correct_from_outputs(self.model, raw_outputs(self.model, u.state, self.aux_eval.inputs), self.aux_eval)
+        for outputs in many_outputs(self.model, [u.state for u in updates], self.aux_eval.inputs):
+            ok = correct_from_outputs(self.model, outputs, self.aux_eval)
             profile.append([100.0 * ok[c].mean() for c in self.chunks])
             overall.append(100.0 * ok.mean())
         return np.array(profile), np.array(overall)
