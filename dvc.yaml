@@ -159,34 +159,16 @@ stages:
           cache: false
 
   # ---------------------------------------------------------------- the table sweep
-  # One stage per table column; shared cells run once (fogl.tables.sweep_groups). The list is
+  # One stage per table (a column is too few cells to keep two workers busy); shared cells run once (fogl.tables.sweep_groups). The list is
   # checked against the library by tests/test_pipeline_files.py. MLflow logging code
   # (fogl/tracking.py) is deliberately not a dependency: it does not change any result.
   cells:
     foreach:
-      - table2-IID
-      - table2-r0.25
-      - table2-r0.5
-      - table2-r0.75
-      - table2-r1.0
-      - table3-IID
-      - table3-r0.25
-      - table3-r0.5
-      - table3-r0.75
-      - table3-r1.0
-      - table4-IID
-      - table4-r0.25
-      - table4-r0.5
-      - table4-r0.75
-      - table4-r1.0
-      - table5-cornell-IID
-      - table5-cornell-r1.0
-      - table5-jacquard-IID
-      - table5-jacquard-r1.0
-      - table6-alexnet-IID
-      - table6-alexnet-r1.0
-      - table6-resnet50-IID
-      - table6-resnet50-r1.0
+      - table2
+      - table3
+      - table4
+      - table5
+      - table6
     do:
       cmd: python stages/cells.py ${item}
       deps:
@@ -228,30 +210,14 @@ stages:
       - fogl/tables.py
       - fogl/claims.py
       - fogl/paper_tables.csv
+      - fogl/plots.py
+      - fogl/method/fogl.py
       - stages/tables.py
-      - results/cells/table2-IID
-      - results/cells/table2-r0.25
-      - results/cells/table2-r0.5
-      - results/cells/table2-r0.75
-      - results/cells/table2-r1.0
-      - results/cells/table3-IID
-      - results/cells/table3-r0.25
-      - results/cells/table3-r0.5
-      - results/cells/table3-r0.75
-      - results/cells/table3-r1.0
-      - results/cells/table4-IID
-      - results/cells/table4-r0.25
-      - results/cells/table4-r0.5
-      - results/cells/table4-r0.75
-      - results/cells/table4-r1.0
-      - results/cells/table5-cornell-IID
-      - results/cells/table5-cornell-r1.0
-      - results/cells/table5-jacquard-IID
-      - results/cells/table5-jacquard-r1.0
-      - results/cells/table6-alexnet-IID
-      - results/cells/table6-alexnet-r1.0
-      - results/cells/table6-resnet50-IID
-      - results/cells/table6-resnet50-r1.0
+      - results/cells/table2
+      - results/cells/table3
+      - results/cells/table4
+      - results/cells/table5
+      - results/cells/table6
     outs:
       - reports/tables:
           cache: false

@@ -57,6 +57,29 @@ def save_models(result: CellResult, models_dir: str | None, max_model_mb: float)
     return files
 
 
+# Relative wall time of a cell, measured on the default scale (results/cells/*/cells.json,
+# "seconds"): a plain GR-ConvNet FedAvg cell is 1. Only the order of the work depends on it.
+_BACKBONE_COST = {"grconvnet": 1.0, "alexnet": 1.0, "resnet50": 2.5}
+_METHOD_COST = {"ensemble": 2.2, "oracle": 1.6, "feddistill": 1.3, "feddf": 1.3}
+
+
+def relative_cost(spec: CellSpec) -> float:
+    """Rough wall time of ``spec`` relative to a plain FedAvg cell (for scheduling only)."""
+    cost = _BACKBONE_COST.get(spec.backbone, 1.0) * _METHOD_COST.get(spec.method, 1.0)
+    if spec.variant != "none":
+        cost *= 1.15  # Step 1's cross-evaluation
+    if spec.init != "scratch":
+        cost += 1.0  # the worker's first such cell pretrains the start model
+    return cost
+
+
+def longest_first(specs: Sequence[CellSpec]) -> list[int]:
+    """Indices of ``specs`` in descending relative cost (ties keep their order): with a pool
+    of k workers the last cells to start are the short ones, so no worker waits long on the
+    final cell (longest-processing-time-first scheduling)."""
+    return sorted(range(len(specs)), key=lambda i: -relative_cost(specs[i]))
+
+
 def settings_from(params_path: str | Path, overrides: dict | None = None) -> Settings:
     p = Params.load(params_path)
     if overrides:
@@ -96,13 +119,14 @@ def run_cells(
         if on_result:
             on_result(res)
 
+    order = longest_first(specs)
     if workers <= 1 or len(specs) <= 1:
         _init(*args)
-        for i, spec in enumerate(specs):
-            done(i, _run(spec))
+        for i in order:
+            done(i, _run(specs[i]))
     else:
         with mp.get_context("spawn").Pool(min(workers, len(specs)), initializer=_init, initargs=args) as pool:
-            for i, res in pool.imap_unordered(_indexed, list(enumerate(specs))):
+            for i, res in pool.imap_unordered(_indexed, [(i, specs[i]) for i in order]):
                 done(i, res)
     bar.close()
     return [results[i] for i in range(len(specs))]

@@ -104,25 +104,29 @@ def cell_for(table: Table, row: str, column: Column) -> CellSpec | None:
 
 
 def sweep_groups() -> dict[str, list[CellSpec]]:
-    """Unique cells grouped by the first table column that lists them (one DVC stage each);
-    columns whose cells all appear earlier get no group."""
+    """Unique cells grouped by the first table that lists them (one DVC stage each, ``table<n>``);
+    a table whose cells all appear earlier gets no group.
+
+    One stage per table rather than per column: a column has 7-12 cells, so a two-worker pool
+    idles on the last cell of every column; a table keeps both workers busy (DESIGN decision,
+    measured in the README)."""
     seen: set[CellSpec] = set()
     groups: dict[str, list[CellSpec]] = {}
     for table in TABLES:
+        cells = []
         for column in table.columns:
-            cells = []
             for row in table.rows:
                 spec = cell_for(table, row, column)
                 if spec is not None and spec not in seen:
                     seen.add(spec)
                     cells.append(spec)
-            if cells:
-                groups[group_name(table, column)] = cells
+        if cells:
+            groups[group_name(table)] = cells
     return groups
 
 
-def group_name(table: Table, column: Column) -> str:
-    return f"table{table.number}-{column.name.replace('/', '-').replace('=', '')}"
+def group_name(table: Table) -> str:
+    return f"table{table.number}"
 
 
 def load_paper() -> dict[tuple[int, str, str], float | None]:

@@ -1,4 +1,4 @@
-"""Stage `cells@<group>`: one column's worth of table cells (see fogl.tables.sweep_groups), run
+"""Stage `cells@<group>`: one table's cells (those not run for an earlier table) (see fogl.tables.sweep_groups), run
 in a process pool (compute.workers processes, one torch thread each), each logged to MLflow.
 
 Reads: seed, partition, prepare.size_px, model, train, fedprox, distill, server, fogl, pretrain,

@@ -2,7 +2,8 @@
 the side-by-side with the paper (values and qualitative claims).
 
 Reads: results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
-reports/tables/paper_vs_ours.md, reports/tables/claims.json
+reports/tables/paper_vs_ours.md, reports/tables/claims.json, reports/tables/fogl_summary.md,
+reports/tables/learning_curves.png
 """
 
 import csv
@@ -19,19 +20,57 @@ RESULTS = Path("results/cells")
 OUT = Path("reports/tables")
 
 
-def load_accuracies() -> dict[str, float]:
-    accuracy = {}
+def load_cells() -> dict[str, dict]:
+    cells = {}
     for group in sweep_groups():
         f = RESULTS / group / "cells.json"
         if not f.is_file():
             raise DataError(f"{f}: missing (run the cells@{group} stage)")
         for cell in json.loads(f.read_text())["cells"]:
-            accuracy[cell["cell"]] = cell["accuracy"]
-    return accuracy
+            cells[cell["cell"]] = cell
+    return cells
+
+
+def fogl_summary(cells: dict[str, dict]) -> str:
+    """FOGL-X versus X on Table II's columns: accuracy, Step-1 length, clusters, eliminations,
+    agreement of the clusters with the robots' categories, and bytes communicated."""
+    lines = [
+        "# FOGL versus its base algorithm (Table II: no data on the server)",
+        "",
+        "ARI: adjusted Rand index of the Step-2 clusters (non-eliminated robots) against the robots' home/office group (1 = the same grouping, about 0 = chance). Against the dominant categories it is 0 by construction (each of the 20 robots has its own category), so it is not shown. Bytes: all rounds, down (server to robots, including Step 1's model exchange for cross-evaluation) / up.",
+        "",
+        "| cell | accuracy (%) | base (%) | Step-1 rounds | clusters | eliminated | ARI home/office | GB down / up | base GB down / up |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    from fogl.method.fogl import cluster_agreement
+
+    for label, cell in cells.items():
+        if cell["variant"] != "fogl" or cell["scenario"] != "none":
+            continue
+        base = cells[label.replace("fogl-", "", 1)]
+        fogl = cell["fogl"]
+        ari = cluster_agreement(fogl["clusters"], fogl["dominant_categories"])
+        lines.append(
+            f"| {label.split('|server')[0]} | {cell['accuracy']:.2f} | {base['accuracy']:.2f} | {fogl['step1_rounds']} | {len(fogl['clusters'])} | {len(fogl['eliminated'])} | "
+            f"{ari['ari_home_office']:.2f} | {cell['bytes_down'] / 1e9:.2f} / {cell['bytes_up'] / 1e9:.3f} | {base['bytes_down'] / 1e9:.2f} / {base['bytes_up'] / 1e9:.3f} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def baseline_curves(cells: dict[str, dict], out: Path) -> None:
+    from fogl.plots import learning_curves
+
+    wanted = ["oracle|IID", "fedavg|IID", "fedavg|r=1", "fogl-fedavg|r=1", "fednova|r=1", "fogl-fednova|r=1"]
+    curves = {}
+    for key in wanted:
+        label = next(l for l in cells if l.startswith(key + "|server=none|grconvnet|init=scratch"))
+        curves[key] = cells[label]["history"]
+    learning_curves(curves, out, title="Test accuracy per round (Table II cells)")
 
 
 def main() -> None:
-    accuracy = load_accuracies()
+    cells = load_cells()
+    accuracy = {label: cell["accuracy"] for label, cell in cells.items()}
     paper = load_paper()
     ours = {}
     with atomic_dir(OUT) as tmp:
@@ -53,6 +92,8 @@ def main() -> None:
             side.append(f"| {c['claim']} | {c['paper']:.2f} | {c['ours']:.2f} | {verdict} |")
         (tmp / "paper_vs_ours.md").write_text("\n".join(side) + "\n")
         write_json(tmp / "claims.json", claims)
+        (tmp / "fogl_summary.md").write_text(fogl_summary(cells))
+        baseline_curves(cells, tmp / "learning_curves.png")
     held = sum(bool(c["holds_in_ours"]) for c in claims)
     print(f"tables: Tables II-VI from {len(accuracy)} cells; {held} of {len(claims)} of the paper's claims hold here")
 

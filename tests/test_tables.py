@@ -6,9 +6,10 @@ from fogl.claims import check_claims
 from fogl.tables import TABLES, cell_for, load_paper, render_csv_rows, sweep_groups, table_values
 
 
-def test_230_unique_cells_in_23_groups():
+def test_230_unique_cells_in_one_group_per_table():
     groups = sweep_groups()
-    assert len(groups) == 23
+    assert list(groups) == ["table2", "table3", "table4", "table5", "table6"]
+    assert [len(g) for g in groups.values()] == [36, 60, 60, 36, 38]
     cells = [c for g in groups.values() for c in g]
     assert len(cells) == len(set(cells)) == 230
 
@@ -48,3 +49,14 @@ def test_claim_checks_reproduce_the_papers_own_figures():
         (figure,) = [v for k, v in figures.items() if marker in k]
         assert figure == pytest.approx(value, abs=0.006)
     assert all(c["holds_in_paper"] for c in check_claims(paper, paper))
+
+
+def test_longest_cells_are_scheduled_first():
+    from fogl.sweep import longest_first, relative_cost
+
+    specs = sweep_groups()["table6"]
+    order = longest_first(specs)
+    assert sorted(order) == list(range(len(specs)))
+    costs = [relative_cost(specs[i]) for i in order]
+    assert costs == sorted(costs, reverse=True)
+    assert specs[order[0]].backbone == "resnet50" and specs[order[-1]].backbone != "resnet50"
