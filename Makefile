@@ -19,3 +19,19 @@ repro: install
 
 test: install
 	$(PY) -m pytest -q
+
+# Benchmarks (issue: speed). Flower's simulation engine lives in its own environment: its pins
+# clash with MLflow's, and the Flower cell needs only the training code (no DVC, no MLflow).
+VENV_FLOWER ?= .venv-flower
+FLOWER_DEPS := $(shell grep -E '^(torch|torchvision|numpy)==' constraints.txt) scikit-learn opencv-python-headless pandas pyyaml tqdm matplotlib 'flwr[simulation]>=1.21'
+
+$(VENV_FLOWER)/.installed: pyproject.toml
+	$(PYTHON) -m venv $(VENV_FLOWER)
+	$(VENV_FLOWER)/bin/pip install --quiet $(FLOWER_DEPS)
+	$(VENV_FLOWER)/bin/pip install --quiet --no-deps -e .
+	touch $@
+
+.PHONY: benchmarks
+benchmarks: install $(VENV_FLOWER)/.installed
+	$(PY) benchmarks/run.py --flower-python $(VENV_FLOWER)/bin/python
+	$(PY) benchmarks/profile_cells.py

@@ -315,7 +315,10 @@ def write_report(res: dict) -> None:
             f"| ours | {res['ours_s']:.1f} | {res['ours_acc']:.2f} |",
             f"| Flower {f['flwr']} simulation engine (Ray; our robot code in its ClientApp, its FedAvg) | {f['seconds']:.1f} | {f['accuracy']:.2f} |",
             "",
-            f"Speed-up: **{f['seconds'] / res['ours_s']:.1f}x** (goal: at least 5x).",
+            f"Speed-up: **{f['seconds'] / res['ours_s']:.1f}x** (goal: at least 5x). Flower ran two ClientApp actors (one CPU and one torch "
+            "thread each) training robot by robot; ours ran in one process with one torch thread, all robots in one stacked cohort. "
+            "Both run the same convolutions, which take most of a cell (reports/profile.md): a 5x ratio would need Flower's own "
+            "cost (Ray's start-up, scheduling and serialisation) to be about four times that compute, and at this model size it is not.",
             "",
         ]
     over = 1.0 - res["ours_cohort_img_s"] / res["bare_img_s"]
@@ -328,7 +331,8 @@ def write_report(res: dict) -> None:
         f"| ours, stacked cohort (augmentation and targets included) | {res['ours_cohort_img_s']:.0f} |",
         f"| ours, robot by robot | {res['ours_loop_img_s']:.0f} |",
         "",
-        f"Overhead versus the bare loop: **{100 * over:.0f}%** (goal: at most 10%; negative = faster than the bare loop).",
+        f"Overhead versus the bare loop: **{100 * over:.0f}%** for the stacked cohort the pipeline uses (goal: at most 10%; negative = faster than the bare loop), "
+        f"{100 * (1.0 - res['ours_loop_img_s'] / res['bare_img_s']):.0f}% robot by robot (the path AlexNet and ResNet-50 take), which includes augmentation and target encoding that the bare loop skips.",
         "",
         "## 4. Scaling",
         "",

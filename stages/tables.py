@@ -2,7 +2,7 @@
 the side-by-side with the paper (values and qualitative claims).
 
 Reads: results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
-reports/tables/paper_vs_ours.md, reports/tables/claims.json, reports/tables/fogl_summary.md,
+reports/tables/paper_vs_ours.md, reports/tables/claims.{json,md}, reports/tables/fogl_summary.md,
 reports/tables/learning_curves.png
 """
 
@@ -37,10 +37,10 @@ def fogl_summary(cells: dict[str, dict]) -> str:
     lines = [
         "# FOGL versus its base algorithm (Table II: no data on the server)",
         "",
-        "ARI: adjusted Rand index of the Step-2 clusters (non-eliminated robots) against the robots' home/office group (1 = the same grouping, about 0 = chance). Against the dominant categories it is 0 by construction (each of the 20 robots has its own category), so it is not shown. Bytes: all rounds, down (server to robots, including Step 1's model exchange for cross-evaluation) / up.",
+        "ARI: adjusted Rand index of the Step-2 clusters (non-eliminated robots) against the robots' dominant categories and against their home/office group (1 = the same grouping, about 0 = chance). Each of the 20 robots has its own dominant category, so the category ARI is 1 only when every robot is its own cluster and 0 whenever any two share one. Bytes: all rounds, down (server to robots, including Step 1's model exchange for cross-evaluation) / up.",
         "",
-        "| cell | accuracy (%) | base (%) | Step-1 rounds | clusters | eliminated | ARI home/office | GB down / up | base GB down / up |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| cell | accuracy (%) | base (%) | Step-1 rounds | clusters | eliminated | ARI category | ARI home/office | GB down / up | base GB down / up |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     from fogl.method.fogl import cluster_agreement
 
@@ -52,7 +52,7 @@ def fogl_summary(cells: dict[str, dict]) -> str:
         ari = cluster_agreement(fogl["clusters"], fogl["dominant_categories"])
         lines.append(
             f"| {label.split('|server')[0]} | {cell['accuracy']:.2f} | {base['accuracy']:.2f} | {fogl['step1_rounds']} | {len(fogl['clusters'])} | {len(fogl['eliminated'])} | "
-            f"{ari['ari_home_office']:.2f} | {cell['bytes_down'] / 1e9:.2f} / {cell['bytes_up'] / 1e9:.3f} | {base['bytes_down'] / 1e9:.2f} / {base['bytes_up'] / 1e9:.3f} |"
+            f"{ari['ari_category']:.2f} | {ari['ari_home_office']:.2f} | {cell['bytes_down'] / 1e9:.2f} / {cell['bytes_up'] / 1e9:.3f} | {base['bytes_down'] / 1e9:.2f} / {base['bytes_up'] / 1e9:.3f} |"
         )
     return "\n".join(lines) + "\n"
 
@@ -86,11 +86,12 @@ def main() -> None:
                 csv.writer(f, lineterminator="\n").writerows(render_csv_rows(table, values))
             side.append(render_side_by_side(table, values, paper))
         claims = check_claims(paper, ours)
-        side += ["## The paper's claims, checked", "", "| claim | paper | ours | holds here |", "|---|---|---|---|"]
+        checked = ["| claim | paper | ours | holds here |", "|---|---|---|---|"]
         for c in claims:
             verdict = "n/a" if c["holds_in_ours"] is None else ("yes" if c["holds_in_ours"] else "no")
-            side.append(f"| {c['claim']} | {c['paper']:.2f} | {c['ours']:.2f} | {verdict} |")
-        (tmp / "paper_vs_ours.md").write_text("\n".join(side) + "\n")
+            checked.append(f"| {c['claim']} | {c['paper']:.2f} | {c['ours']:.2f} | {verdict} |")
+        (tmp / "paper_vs_ours.md").write_text("\n".join(side + ["## The paper's claims, checked", ""] + checked) + "\n")
+        (tmp / "claims.md").write_text("# The paper's claims, checked\n\n" + "\n".join(checked) + "\n")
         write_json(tmp / "claims.json", claims)
         (tmp / "fogl_summary.md").write_text(fogl_summary(cells))
         baseline_curves(cells, tmp / "learning_curves.png")

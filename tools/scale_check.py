@@ -1,0 +1,54 @@
+"""Oracle and FedAvg (IID and r = 1.0) under a few training settings of the same compute, written
+to reports/scale_check.md: the evidence behind the default learning-rate schedule.
+
+    python tools/scale_check.py
+
+Each setting is a set of params.yaml overrides; every cell is the library's own run_cell (the
+same code the table stages run), in compute.workers processes.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fogl.cells import CellSpec  # noqa: E402
+from fogl.config import Params  # noqa: E402
+from fogl.sweep import run_cells  # noqa: E402
+
+OUT = ROOT / "reports" / "scale_check.md"
+SETTINGS = {
+    "lr 0.002, x0.75 per round (6 x 3)": {"train.lr": 0.002, "train.lr_decay": 0.75},
+    "lr 0.002, constant (6 x 3)": {"train.lr": 0.002, "train.lr_decay": 1.0},
+    "lr 0.005, x0.9 per round (6 x 3)": {"train.lr": 0.005, "train.lr_decay": 0.9},
+    "lr 0.01, x0.9 per round (6 x 3)": {"train.lr": 0.01, "train.lr_decay": 0.9},
+    "lr 0.005, x0.9 per round (9 x 2)": {"train.lr": 0.005, "train.lr_decay": 0.9, "train.rounds": 9, "train.local_epochs": 2},
+}
+CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.0))
+
+
+def main() -> None:
+    workers = Params.load(ROOT / "params.yaml").section("compute").get("workers", int, low=1)
+    rows = []
+    for name, overrides in SETTINGS.items():
+        results = run_cells(CELLS, ROOT / "params.yaml", ROOT / "data/prepared/cornell", None, workers, overrides=overrides, desc=name)
+        rows.append((name, [r.accuracy for r in results], sum(r.seconds for r in results)))
+    lines = [
+        "# Training settings of equal compute: Oracle and FedAvg",
+        "",
+        "Command: `python tools/scale_check.py` (default scale otherwise). Grasp accuracy on the test set (%).",
+        "",
+        "| setting (rounds x local epochs) | Oracle | FedAvg IID | FedAvg r=1.0 | IID minus r=1.0 | compute (s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, (oracle, iid, r1), seconds in rows:
+        lines.append(f"| {name} | {oracle:.2f} | {iid:.2f} | {r1:.2f} | {iid - r1:+.2f} | {seconds:.0f} |")
+    OUT.write_text("\n".join(lines) + "\n")
+    print(f"scale_check: {len(rows)} settings; report {OUT}")
+
+
+if __name__ == "__main__":
+    main()
