@@ -165,9 +165,12 @@ def flower_fedavg(python: str | None, r: float) -> dict | None:
 # ----------------------------------------------------------------------------- 3. overhead
 
 
-def bare_loop_throughput(settings, env, seconds: float = 8.0) -> float:
+def bare_loop_throughput(settings, env, seconds: float = 8.0, bf16: bool = False) -> float:
     """Images/s of a bare PyTorch loop: the same model and batch size on preprocessed tensors
-    with precomputed targets, no augmentation, one optimiser step per batch."""
+    with precomputed targets, no augmentation, one optimiser step per batch. ``bf16``: forward
+    and loss under CPU bfloat16 autocast (a lever the pipeline does not use; measured only)."""
+    import contextlib
+
     data = GraspData.concat([r.train_data for r in env.robots])
     model = env.model
     model.load_state_dict(initial_state(settings.model, settings.seed))
@@ -177,7 +180,8 @@ def bare_loop_throughput(settings, env, seconds: float = 8.0) -> float:
     b, n, t0, done = settings.train.batch_size, len(data), time.perf_counter(), 0
     while time.perf_counter() - t0 < seconds:
         for i in range(0, n - b + 1, b):
-            loss = model.loss(model(data.inputs[i : i + b]), targets[i : i + b])
+            with torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext():
+                loss = model.loss(model(data.inputs[i : i + b]), targets[i : i + b])
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -275,6 +279,7 @@ def main() -> None:
     results["flower"] = None if args.quick else flower_fedavg(args.flower_python, args.r)
     print("3/4 overhead ...", flush=True)
     results["bare_img_s"] = bare_loop_throughput(settings, env)
+    results["bare_bf16_img_s"] = bare_loop_throughput(settings, env, bf16=True)
     results["ours_cohort_img_s"] = our_throughput(settings, env, cohort=True)
     results["ours_loop_img_s"] = our_throughput(settings, env, cohort=False)
     print("4/4 scaling ...", flush=True)
@@ -330,6 +335,7 @@ def write_report(res: dict) -> None:
         f"| bare PyTorch loop (same model, batch size, precomputed targets, no augmentation) | {res['bare_img_s']:.0f} |",
         f"| ours, stacked cohort (augmentation and targets included) | {res['ours_cohort_img_s']:.0f} |",
         f"| ours, robot by robot | {res['ours_loop_img_s']:.0f} |",
+        *([f"| bare loop under bfloat16 autocast (not used by the pipeline: a lever for later, it changes the numerics) | {res['bare_bf16_img_s']:.0f} |"] if "bare_bf16_img_s" in res else []),
         "",
         f"Overhead versus the bare loop: **{100 * over:.0f}%** for the stacked cohort the pipeline uses (goal: at most 10%; negative = faster than the bare loop), "
         f"{100 * (1.0 - res['ours_loop_img_s'] / res['bare_img_s']):.0f}% robot by robot (the path AlexNet and ResNet-50 take), which includes augmentation and target encoding that the bare loop skips.",
