@@ -1,5 +1,5 @@
-"""Oracle and FedAvg (IID and r = 1.0) under a few training settings of the same compute, written
-to reports/scale_check.md: the evidence behind the default learning-rate schedule.
+"""Oracle and FedAvg (IID and r = 1.0) under a few training settings of about the same compute,
+written to reports/scale_check.md: the evidence behind the default learning-rate schedule.
 
     python tools/scale_check.py
 
@@ -26,6 +26,8 @@ SETTINGS = {
     "lr 0.005, x0.9 per round (6 x 3)": {"train.lr": 0.005, "train.lr_decay": 0.9},
     "lr 0.01, x0.9 per round (6 x 3)": {"train.lr": 0.01, "train.lr_decay": 0.9},
     "lr 0.005, x0.9 per round (9 x 2)": {"train.lr": 0.005, "train.lr_decay": 0.9, "train.rounds": 9, "train.local_epochs": 2},
+    "lr 0.002, x0.75 per round, batch 2 (6 x 3)": {"train.lr": 0.002, "train.lr_decay": 0.75, "train.batch_size": 2},
+    "lr 0.004, x0.75 per round, batch 8 (6 x 3)": {"train.lr": 0.004, "train.lr_decay": 0.75, "train.batch_size": 8},
 }
 CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.0))
 
