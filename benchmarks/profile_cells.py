@@ -79,7 +79,7 @@ def main() -> None:
         f"Machine: {machine()}. Command: `python benchmarks/profile_cells.py` (one process, one torch thread, default scale).",
         "Cumulative seconds per phase (cProfile; the first cell ran under torch.profiler as well, which slows it).",
         "",
-        "| phase | " + " | ".join(f"`{label}`" for label, _, _ in rows) + " |",
+        "| phase | " + " | ".join(f"`{label.replace('|', ' ')}`" for label, _, _ in rows) + " |",
         "|---|" + "---|" * len(rows),
         "| **wall time** | " + " | ".join(f"**{wall:.1f}**" for _, wall, _ in rows) + " |",
     ]

@@ -108,6 +108,8 @@ def run_cells(
 
     ``on_result`` sees each result as it arrives (logging, summaries). One summary line per cell
     is printed as it finishes."""
+    # Check the settings here: a pool whose initializer raises respawns its workers forever.
+    settings_from(params_path, overrides)
     args = (str(params_path), str(cornell_dir), str(jacquard_dir) if jacquard_dir else None, overrides or {}, str(models_dir) if models_dir else None, max_model_mb)
     results: dict[int, CellResult] = {}
     bar = tqdm(total=len(specs), desc=desc, unit="cell", mininterval=2.0)

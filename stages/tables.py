@@ -51,7 +51,7 @@ def fogl_summary(cells: dict[str, dict]) -> str:
         fogl = cell["fogl"]
         ari = cluster_agreement(fogl["clusters"], fogl["dominant_categories"])
         lines.append(
-            f"| {label.split('|server')[0]} | {cell['accuracy']:.2f} | {base['accuracy']:.2f} | {fogl['step1_rounds']} | {len(fogl['clusters'])} | {len(fogl['eliminated'])} | "
+            f"| {label.split('|server')[0].replace('|', ' ')} | {cell['accuracy']:.2f} | {base['accuracy']:.2f} | {fogl['step1_rounds']} | {len(fogl['clusters'])} | {len(fogl['eliminated'])} | "
             f"{ari['ari_category']:.2f} | {ari['ari_home_office']:.2f} | {cell['bytes_down'] / 1e9:.2f} / {cell['bytes_up'] / 1e9:.3f} | {base['bytes_down'] / 1e9:.2f} / {base['bytes_up'] / 1e9:.3f} |"
         )
     return "\n".join(lines) + "\n"

@@ -74,3 +74,12 @@ def test_cells_are_deterministic(world):
 def test_bad_specs(kwargs, message):
     with pytest.raises(ValueError, match=message):
         CellSpec(**kwargs)
+
+
+def test_bad_overrides_fail_before_the_pool_starts(tmp_path):
+    # a pool whose initializer raises would respawn its workers forever instead
+    from fogl.errors import ConfigError
+    from fogl.sweep import run_cells
+
+    with pytest.raises(ConfigError, match="train.batch_size"):
+        run_cells([CellSpec("fedavg", 1.0)] * 2, PARAMS, tmp_path, None, workers=2, overrides={"train.batch_size": 1})

@@ -63,7 +63,7 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         assert "| Algorithm |" in (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
     side = (repo / "reports" / "tables" / "paper_vs_ours.md").read_text()
     assert "The paper's claims, checked" in side and "92.16" in side
-    assert "| fogl-fedavg|r=1 |" in (repo / "reports" / "tables" / "fogl_summary.md").read_text()
+    assert "| fogl-fedavg r=1 |" in (repo / "reports" / "tables" / "fogl_summary.md").read_text()
     assert (repo / "reports" / "tables" / "learning_curves.png").stat().st_size > 0
     metrics = json.loads((repo / "reports" / "metrics.json").read_text())
     for key in ("fogl_accuracy", "base_accuracy", "step1_rounds", "n_clusters", "eliminated", "ari_category"):
