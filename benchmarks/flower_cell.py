@@ -23,21 +23,12 @@ _RESULT: dict = {}
 
 
 def _environment():
+    """The benchmark's cell (benchmarks/run.py's setup), built once per process: the ServerApp's
+    and each ClientApp actor's."""
     if "env" not in _CACHE:
-        import torch
+        from benchmarks.run import setup
 
-        from fogl.cells import partition_for
-        from fogl.config import Params, Settings
-        from fogl.data.prepared import load_prepared
-        from fogl.experiment import build_environment
-
-        settings = Settings.from_params(Params.load(ROOT / "params.yaml"))
-        torch.set_num_threads(settings.torch_threads)
-        cornell = load_prepared(ROOT / "data/prepared/cornell")
-        r = float(_CACHE.get("r", 1.0))
-        partition = partition_for(cornell, settings.partition, r)
-        _CACHE["settings"] = settings
-        _CACHE["env"] = build_environment(cornell, partition, settings.model, settings.train, settings.seed)
+        _CACHE["settings"], _, _, _CACHE["env"] = setup(float(_CACHE.get("r", 1.0)))
     return _CACHE["settings"], _CACHE["env"]
 
 

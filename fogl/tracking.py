@@ -10,11 +10,15 @@ store). Only the stage's main process writes to the store.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import socket
 import subprocess
+import sys
 import tempfile
 import time
+import urllib.request
 from pathlib import Path
 
 EXPERIMENT = "fogl"
@@ -170,3 +174,45 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
             params = {"members": members, "categories": [names[m] for m in members], "weight": fogl["cluster_weights"][c]}
             acc = fogl.get("cluster_accuracy", [None] * len(fogl["clusters"]))[c]
             _log_batch(client, child.info.run_id, [("cluster_model_test_accuracy", acc, 0)], params)
+
+
+# ----------------------------------------------------------------------------- reading a store back
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on now."""
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def served_store(store: Path, cwd: Path | None = None, env: dict | None = None, wait_s: float = 120.0):
+    """``mlflow server`` over the sqlite ``store`` on a free 127.0.0.1 port; yields its base URL
+    once ``/health`` answers, and stops the server on exit."""
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    cmd = [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", f"sqlite:///{Path(store).resolve()}", "--host", "127.0.0.1", "--port", str(port), "--workers", "1"]
+    server = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        t0 = time.time()
+        while True:
+            try:
+                urllib.request.urlopen(f"{base}/health", timeout=2)
+                break
+            except OSError:
+                if time.time() - t0 > wait_s:
+                    raise RuntimeError(f"mlflow server over {store} did not answer at {base} within {wait_s:.0f} s") from None
+                time.sleep(1)
+        yield base
+    finally:
+        server.terminate()
+        server.wait(timeout=30)
+
+
+def rest(base: str, path: str, body: dict | None = None) -> dict:
+    """One call of MLflow's REST API (``/api/2.0/mlflow/<path>``): POST ``body``, or GET without one."""
+    data = json.dumps(body).encode() if body is not None else None
+    req = urllib.request.Request(f"{base}/api/2.0/mlflow/{path}", data=data, headers={"Content-Type": "application/json"}, method="POST" if body is not None else "GET")
+    with urllib.request.urlopen(req, timeout=30) as r:
+        return json.loads(r.read())

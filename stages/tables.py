@@ -61,10 +61,7 @@ def baseline_curves(cells: dict[str, dict], out: Path) -> None:
     from fogl.plots import learning_curves
 
     wanted = ["oracle|IID", "fedavg|IID", "fedavg|r=1", "fogl-fedavg|r=1", "fednova|r=1", "fogl-fednova|r=1"]
-    curves = {}
-    for key in wanted:
-        label = next(l for l in cells if l.startswith(key + "|server=none|grconvnet|init=scratch"))
-        curves[key] = cells[label]["history"]
+    curves = {key: cells[f"{key}|server=none|grconvnet|init=scratch"]["history"] for key in wanted}
     learning_curves(curves, out, title="Test accuracy per round (Table II cells)")
 
 

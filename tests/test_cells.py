@@ -61,6 +61,19 @@ def test_cells_are_deterministic(world):
     assert a.history == b.history and a.fogl["step1"] == b.fogl["step1"]
 
 
+def test_results_do_not_depend_on_what_the_process_ran_before(world):
+    # sweep workers take cells in any order (longest first), and cache the pretrained start
+    from fogl import cells
+
+    settings, prepared = world
+    pretrained = CellSpec("fedavg", 0.0, scenario="cornell", init="cornell")
+    cells._PRETRAINED.clear()
+    first = run_cell(pretrained, settings, prepared, prepared)
+    run_cell(CellSpec("fednova", 1.0, "fogl"), settings, prepared, prepared)
+    again = run_cell(pretrained, settings, prepared, prepared)
+    assert first.history == again.history and first.accuracy == again.accuracy
+
+
 @pytest.mark.parametrize(
     "kwargs, message",
     [

@@ -3,14 +3,12 @@ MLflow store read back through a real `mlflow server` on 127.0.0.1 (REST API).""
 
 import csv
 import json
-import socket
 import subprocess
-import time
-import urllib.request
 
 import pytest
 
 from fogl.tables import TABLES
+from fogl.tracking import rest, served_store
 
 from .e2e import make_repo_copy, run, stage_env
 
@@ -28,20 +26,6 @@ TINY_PIPELINE = {
     "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
     "pretrain": {"epochs": 1},
 }
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def rest(port: int, path: str, body: dict | None = None) -> dict:
-    url = f"http://127.0.0.1:{port}/api/2.0/mlflow/{path}"
-    data = json.dumps(body).encode() if body is not None else None
-    req = urllib.request.Request(url, data=data, headers={"Content-Type": "application/json"}, method="POST" if body is not None else "GET")
-    with urllib.request.urlopen(req, timeout=30) as r:
-        return json.loads(r.read())
 
 
 def test_tiny_pipeline_end_to_end(tmp_path):
@@ -77,23 +61,12 @@ def test_tiny_pipeline_end_to_end(tmp_path):
     assert "0.75" in json.dumps(shown)
 
     # MLflow: a real server over the store, read through its REST API
-    port = free_port()
-    server = subprocess.Popen(
-        ["mlflow", "server", "--backend-store-uri", f"sqlite:///{repo / 'mlflow.db'}", "--host", "127.0.0.1", "--port", str(port), "--workers", "1"],
-        cwd=repo, env=stage_env(repo), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-    )
-    try:
-        for _ in range(120):
-            try:
-                urllib.request.urlopen(f"http://127.0.0.1:{port}/health", timeout=2)
-                break
-            except OSError:
-                time.sleep(1)
-        exp = rest(port, "experiments/get-by-name?experiment_name=fogl")["experiment"]
+    with served_store(repo / "mlflow.db", cwd=repo, env=stage_env(repo)) as base:
+        exp = rest(base, "experiments/get-by-name?experiment_name=fogl")["experiment"]
         runs = []
         token = None
         while True:
-            page = rest(port, "runs/search", {"experiment_ids": [exp["experiment_id"]], "max_results": 1000, **({"page_token": token} if token else {})})
+            page = rest(base, "runs/search", {"experiment_ids": [exp["experiment_id"]], "max_results": 1000, **({"page_token": token} if token else {})})
             runs += page.get("runs", [])
             token = page.get("next_page_token")
             if not token:
@@ -102,9 +75,9 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         cells = [r for r in runs if any(t["key"] == "cell" for t in r["data"].get("tags", []))]
         assert len({n for n in names if "|" in n}) >= 230  # every cell of the sweep (and the focus runs)
         fogl_run = next(r for r in cells if r["info"]["run_name"].startswith("fogl-fedavg|r=1|server=none"))
-        history = rest(port, f"metrics/get-history?run_id={fogl_run['info']['run_id']}&metric_key=test_accuracy")["metrics"]
+        history = rest(base, f"metrics/get-history?run_id={fogl_run['info']['run_id']}&metric_key=test_accuracy")["metrics"]
         assert [m["step"] for m in history] == [1, 2]
-        files = {f["path"] for f in rest(port, f"artifacts/list?run_id={fogl_run['info']['run_id']}")["files"]}
+        files = {f["path"] for f in rest(base, f"artifacts/list?run_id={fogl_run['info']['run_id']}")["files"]}
         assert {"history.json", "step1.json", "cross_evaluation.png", "models"} <= files
         children = [r for r in runs if any(t["key"] == "mlflow.parentRunId" and t["value"] == fogl_run["info"]["run_id"] for t in r["data"].get("tags", []))]
         assert "step1" in {c["info"]["run_name"] for c in children} and any(c["info"]["run_name"].startswith("step2-cluster") for c in children)
@@ -112,6 +85,3 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         assert tags["dvc_stage"].startswith("cells@") and len(tags["git_commit"]) == 40
         focus = [r for r in runs if any(t["key"] == "focus" for t in r["data"].get("tags", []))]
         assert any(any(t["key"] == "dvc_exp_name" and t["value"] for t in r["data"]["tags"]) for r in focus)
-    finally:
-        server.terminate()
-        server.wait(timeout=30)
