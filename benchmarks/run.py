@@ -40,7 +40,7 @@ from fogl.federated.data import GraspData  # noqa: E402
 from fogl.federated.evaluation import accuracy  # noqa: E402
 from fogl.federated.loop import run_rounds  # noqa: E402
 from fogl.federated.robot import Robot  # noqa: E402
-from fogl.federated.training import make_optimizer  # noqa: E402
+from fogl.federated.training import forward_precision, make_optimizer  # noqa: E402
 from fogl.grasp import correct_flags, grasps_to_rectangles  # noqa: E402
 from fogl.method.fogl import evaluate_on_robots  # noqa: E402
 from fogl.federated.messages import EvaluationRequest  # noqa: E402
@@ -120,7 +120,9 @@ def naive_fedavg(settings, cornell, partition, raw_root: Path) -> tuple[float, f
             opt = make_optimizer(local.parameters(), settings.train.optimizer, settings.train.lr_at(rnd), settings.train.momentum)
             for _ in range(settings.train.epochs):
                 for x, rects in loader:
-                    loss = local.loss(local(x), local.targets(rects.numpy()))
+                    with forward_precision(settings.train):  # the cell's arithmetic (train.precision), as ours
+                        outputs = local(x)
+                    loss = local.loss(outputs.float(), local.targets(rects.numpy()))
                     opt.zero_grad()
                     loss.backward()
                     opt.step()
@@ -165,12 +167,13 @@ def flower_fedavg(python: str | None, r: float) -> dict | None:
 # ----------------------------------------------------------------------------- 3. overhead
 
 
-def bare_loop_throughput(settings, env, seconds: float = 8.0, bf16: bool = False) -> float:
+def bare_loop_throughput(settings, env, seconds: float = 8.0, precision: str | None = None) -> float:
     """Images/s of a bare PyTorch loop: the same model and batch size on preprocessed tensors
-    with precomputed targets, no augmentation, one optimiser step per batch. ``bf16``: forward
-    and loss under CPU bfloat16 autocast (a lever the pipeline does not use; measured only)."""
-    import contextlib
+    with precomputed targets, no augmentation, one optimiser step per batch, its forward pass in
+    ``precision`` (default: the cell's ``train.precision``, the arithmetic ours uses)."""
+    from dataclasses import replace
 
+    cfg = replace(settings.train, precision=precision or settings.train.precision)
     data = GraspData.concat([r.train_data for r in env.robots])
     model = env.model
     model.load_state_dict(initial_state(settings.model, settings.seed))
@@ -180,8 +183,9 @@ def bare_loop_throughput(settings, env, seconds: float = 8.0, bf16: bool = False
     b, n, t0, done = settings.train.batch_size, len(data), time.perf_counter(), 0
     while time.perf_counter() - t0 < seconds:
         for i in range(0, n - b + 1, b):
-            with torch.autocast("cpu", dtype=torch.bfloat16) if bf16 else contextlib.nullcontext():
-                loss = model.loss(model(data.inputs[i : i + b]), targets[i : i + b])
+            with forward_precision(cfg):
+                outputs = model(data.inputs[i : i + b])
+            loss = model.loss(outputs.float(), targets[i : i + b])
             opt.zero_grad()
             loss.backward()
             opt.step()
@@ -279,7 +283,9 @@ def main() -> None:
     results["flower"] = None if args.quick else flower_fedavg(args.flower_python, args.r)
     print("3/4 overhead ...", flush=True)
     results["bare_img_s"] = bare_loop_throughput(settings, env)
-    results["bare_bf16_img_s"] = bare_loop_throughput(settings, env, bf16=True)
+    results["precision"] = settings.train.precision
+    if settings.train.precision != "float32":
+        results["bare_float32_img_s"] = bare_loop_throughput(settings, env, precision="float32")
     results["ours_cohort_img_s"] = our_throughput(settings, env, cohort=True)
     results["ours_loop_img_s"] = our_throughput(settings, env, cohort=False)
     print("4/4 scaling ...", flush=True)
@@ -335,7 +341,7 @@ def write_report(res: dict) -> None:
         f"| bare PyTorch loop (same model, batch size, precomputed targets, no augmentation) | {res['bare_img_s']:.0f} |",
         f"| ours, stacked cohort (augmentation and targets included) | {res['ours_cohort_img_s']:.0f} |",
         f"| ours, robot by robot | {res['ours_loop_img_s']:.0f} |",
-        *([f"| bare loop under bfloat16 autocast (not used by the pipeline: a lever for later, it changes the numerics) | {res['bare_bf16_img_s']:.0f} |"] if "bare_bf16_img_s" in res else []),
+        *([f"| bare loop in float32 (for reference: the rows above use train.precision = {res['precision']}) | {res['bare_float32_img_s']:.0f} |"] if "bare_float32_img_s" in res else []),
         "",
         f"Overhead versus the bare loop: **{100 * over:.0f}%** for the stacked cohort the pipeline uses (goal: at most 10%; negative = faster than the bare loop), "
         f"{100 * (1.0 - res['ours_loop_img_s'] / res['bare_img_s']):.0f}% robot by robot (the path AlexNet and ResNet-50 take), which includes augmentation and target encoding that the bare loop skips.",

@@ -183,7 +183,7 @@ class Settings:
     def from_params(cls, p: Params) -> "Settings":
         from .data.augment import AugmentConfig
         from .federated.server import DistillConfig
-        from .federated.training import OPTIMIZERS, TrainConfig
+        from .federated.training import OPTIMIZERS, PRECISIONS, TrainConfig
         from .method.fogl import ENSEMBLE_WEIGHTS, FoglConfig
         from .models import MODEL_NAMES, ModelConfig
 
@@ -220,6 +220,7 @@ class Settings:
             weight_decay=t.get("weight_decay", float, low=0.0),
             augment=augment,
             lr_decay=t.get("lr_decay", float, low=0.0, high=1.0, low_open=True),
+            precision=t.get("precision", str, choices=PRECISIONS, default="float32"),
         )
         bandwidth = f.get("bandwidth", object, default=None)
         if bandwidth is not None and (isinstance(bandwidth, bool) or not isinstance(bandwidth, (int, float)) or bandwidth <= 0):

@@ -80,3 +80,19 @@ def test_step1_cap_must_leave_room_for_step2():
     p.data["regressors"]["step1_max_rounds"] = p.data["regressors"]["rounds"]
     with pytest.raises(ConfigError, match="regressors.step1_max_rounds = .* leaves no round"):
         Settings.from_params(p)
+
+
+def test_training_precision_is_checked_and_reaches_both_budgets():
+    from pathlib import Path
+
+    from fogl.config import Settings
+
+    p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
+    p.data["train"]["precision"] = "float16"
+    with pytest.raises(ConfigError, match=r"train.precision = 'float16' must be one of \['float32', 'bfloat16'\]"):
+        Settings.from_params(p)
+    p.data["train"]["precision"] = "bfloat16"
+    s = Settings.from_params(p)
+    assert s.train.precision == s.regressor_train.precision == "bfloat16"
+    del p.data["train"]["precision"]  # parameter files from before the option: float32
+    assert Settings.from_params(p).train.precision == "float32"

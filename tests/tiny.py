@@ -30,10 +30,10 @@ def tiny_prepared(per_category: int = 8, seed: int = 0) -> PreparedDataset:
     return PreparedDataset(rgb, depth, pad_rectangles(rects), index, {})
 
 
-def tiny_env(model="grconvnet", r=1.0, optimizer="sgd", momentum=0.9, epochs=1, scenario="none", seed=0, distill_steps=2):
+def tiny_env(model="grconvnet", r=1.0, optimizer="sgd", momentum=0.9, epochs=1, scenario="none", seed=0, distill_steps=2, precision="float32"):
     prepared = tiny_prepared()
     part = make_partition(prepared.categories, 4, ROBOT_CATEGORIES, r, 0.25, 0.2, seed)
-    tc = TrainConfig(epochs, 4, optimizer, 0.01, momentum, 0.0, AugmentConfig(30, 0.95, 1.05, 1))
+    tc = TrainConfig(epochs, 4, optimizer, 0.01, momentum, 0.0, AugmentConfig(30, 0.95, 1.05, 1), precision=precision)
     mc = ModelConfig(model, SIZE, channel_size=4, resnet50_input_px=SIZE, alexnet_hidden=64)
     env = build_environment(prepared, part, mc, tc, seed, scenario=scenario, jacquard=prepared, distill_cfg=DistillConfig(distill_steps, 4, 1e-3, 1.0), aux_copies=2)
     return env, initial_state(mc, seed)

@@ -1,5 +1,6 @@
 """Oracle and FedAvg (IID and r = 1.0) under a few training settings of about the same compute,
-written to reports/scale_check.md: the evidence behind the default learning-rate schedule.
+and one of 3.3 times the compute, written to reports/scale_check.md: the evidence behind the
+default learning-rate schedule, and on whether a larger budget lifts IID above r = 1.0.
 
     python tools/scale_check.py
 
@@ -28,6 +29,10 @@ SETTINGS = {
     "lr 0.005, x0.9 per round (9 x 2)": {"train.lr": 0.005, "train.lr_decay": 0.9, "train.rounds": 9, "train.local_epochs": 2},
     "lr 0.002, x0.75 per round, batch 2 (6 x 3)": {"train.lr": 0.002, "train.lr_decay": 0.75, "train.batch_size": 2},
     "lr 0.004, x0.75 per round, batch 8 (6 x 3)": {"train.lr": 0.004, "train.lr_decay": 0.75, "train.batch_size": 8},
+    "lr 0.001, x0.75 per round (6 x 3)": {"train.lr": 0.001, "train.lr_decay": 0.75},
+    # fewer, longer rounds (local models drift further); the Step-1 cap only has to fit the budget
+    "lr 0.002, x0.56 per round (3 x 6)": {"train.lr": 0.002, "train.lr_decay": 0.56, "train.rounds": 3, "train.local_epochs": 6, "fogl.step1_max_rounds": 1},
+    "lr 0.002, x0.9 per round (20 x 3: 3.3x the compute)": {"train.lr": 0.002, "train.lr_decay": 0.9, "train.rounds": 20},
 }
 CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.0))
 
@@ -39,9 +44,10 @@ def main() -> None:
         results = run_cells(CELLS, ROOT / "params.yaml", ROOT / "data/prepared/cornell", None, workers, overrides=overrides, desc=name)
         rows.append((name, [r.accuracy for r in results], sum(r.seconds for r in results)))
     lines = [
-        "# Training settings of equal compute: Oracle and FedAvg",
+        "# Training settings of equal compute (and one larger budget): Oracle and FedAvg",
         "",
-        "Command: `python tools/scale_check.py` (default scale otherwise). Grasp accuracy on the test set (%).",
+        "Command: `python tools/scale_check.py` (default scale otherwise, including train.precision). Grasp accuracy on the test set (%); "
+        "142 test images, so one cell's binomial standard error is about 4 points.",
         "",
         "| setting (rounds x local epochs) | Oracle | FedAvg IID | FedAvg r=1.0 | IID minus r=1.0 | compute (s) |",
         "|---|---|---|---|---|---|",

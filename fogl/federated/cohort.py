@@ -27,7 +27,7 @@ from ..grasp import transform_rectangles
 from ..models.grconvnet import GRConvNet
 from .messages import LocalUpdate, State
 from .robot import Robot
-from .training import TrainConfig, batches, fednova_normalizer
+from .training import TrainConfig, batches, fednova_normalizer, forward_precision
 
 ADAM_BETAS = (0.9, 0.999)  # torch.optim.Adam's defaults, as the per-robot loop uses
 ADAM_EPS = 1e-8
@@ -115,7 +115,8 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Seque
             y = y.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
             sub = {k: v[: rows[k] * m] for k, v in params.items()}
             sub.update({k: v[: rows[k] * m] for k, v in buffers.items()})
-            out = functional_call(_stack(model, m), sub, (x,))
+            with forward_precision(cfg):
+                out = functional_call(_stack(model, m), sub, (x,)).float()
             per_robot = F.smooth_l1_loss(out, y, reduction="none").view(b, m, 4, size, size).mean(dim=(0, 3, 4)).sum(dim=1)
             loss = per_robot.sum()
             if anchor is not None:

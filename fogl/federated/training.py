@@ -8,6 +8,7 @@ draw from the same seeded generator, and torch's generator (dropout) is seeded f
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +20,11 @@ from .data import GraspData
 from .messages import State
 
 OPTIMIZERS = ("sgd", "adam")
+# Arithmetic of the local-training forward pass (robots, Oracle, lone robots, pretraining).
+# "bfloat16": CPU autocast - convolutions and matrix products in bfloat16; weights, gradients,
+# loss and optimiser stay float32. It pays on CPUs with AMX / AVX512-BF16 (reports/precision.md);
+# evaluation and the server's distillation always run in float32.
+PRECISIONS = ("float32", "bfloat16")
 
 
 @dataclass(frozen=True)
@@ -31,6 +37,7 @@ class TrainConfig:
     weight_decay: float
     augment: AugmentConfig
     lr_decay: float = 1.0  # learning rate multiplied by this every communication round
+    precision: str = "float32"  # float32 | bfloat16 (see PRECISIONS)
 
     def lr_at(self, round_idx: int) -> float:
         return self.lr * self.lr_decay**round_idx
@@ -42,6 +49,16 @@ class TrainResult:
     optimizer_state: dict
     n_steps: int
     mean_loss: float
+
+
+def forward_precision(cfg: TrainConfig):
+    """The context a training forward pass runs in (``cfg.precision``); take the loss of its
+    output ``.float()``."""
+    if cfg.precision == "bfloat16":
+        return torch.autocast("cpu", dtype=torch.bfloat16)
+    if cfg.precision == "float32":
+        return contextlib.nullcontext()
+    raise ValueError(f"unknown precision {cfg.precision!r}; known: {PRECISIONS}")
 
 
 def make_optimizer(params, kind: str, lr: float, momentum: float = 0.0, weight_decay: float = 0.0) -> torch.optim.Optimizer:
@@ -111,7 +128,9 @@ def local_train(
     for _ in range(cfg.epochs if epochs is None else epochs):
         for idx in batches(len(data), cfg.batch_size, rng):
             x, rects = augment_batch(data.inputs[torch.from_numpy(idx)], data.rectangles[idx], cfg.augment, rng)
-            loss = model.loss(model(x), model.targets(rects, rng))
+            with forward_precision(cfg):
+                outputs = model(x)
+            loss = model.loss(outputs.float(), model.targets(rects, rng))
             loss_sum += float(loss.detach())
             if anchor is not None:
                 loss = loss + 0.5 * prox_mu * sum(((p - a) ** 2).sum() for p, a in zip(params, anchor))

@@ -73,3 +73,33 @@ def test_cohort_with_one_start_model_per_robot():
     fast = train_cohort(env.model, env.robots, starts, 5, 0.1)
     for a, b in zip(loop, fast):
         compare(a.state, b.state, atol=1e-5)
+
+
+def test_bfloat16_cohort_matches_the_bfloat16_loop_and_stays_near_float32():
+    """train.precision = bfloat16 runs the same forward pass under CPU autocast on both paths:
+    the cohort and the loop agree to bfloat16 rounding, the same seed gives the same result, and
+    one round stays close to the float32 round (the weights and optimiser remain float32)."""
+    env16, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=1, r=1.0, precision="bfloat16")
+    env32, _ = tiny_env(optimizer="sgd", momentum=0.9, epochs=1, r=1.0)
+    loop = [r.train(env16.model, s0, 0, 0.0) for r in env16.robots]
+    fast = train_cohort(env16.model, env16.robots, s0, 0, 0.0)
+    again = train_cohort(env16.model, env16.robots, s0, 0, 0.0)
+    full = train_cohort(env32.model, env32.robots, s0, 0, 0.0)
+    for a, b, c, d in zip(loop, fast, again, full):
+        assert all(v.dtype == s0[k].dtype for k, v in b.state.items())  # nothing stored in bfloat16
+        compare(b.state, c.state, atol=0.0)
+        assert a.mean_loss == pytest.approx(b.mean_loss, rel=2e-2)
+        oa, ob, od = (batch_stat_outputs(env32, u.state) for u in (a, b, d))
+        assert torch.allclose(oa, ob, atol=5e-2), (oa - ob).abs().max()
+        assert torch.allclose(ob, od, atol=5e-2), (ob - od).abs().max()
+        assert not torch.equal(ob, od)  # the setting does change the arithmetic
+
+
+def test_unknown_precision_is_refused():
+    from dataclasses import replace
+
+    from fogl.federated.training import forward_precision
+
+    env, _ = tiny_env()
+    with pytest.raises(ValueError, match="precision"):
+        forward_precision(replace(env.robots[0].cfg, precision="float16"))
