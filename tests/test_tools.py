@@ -1,4 +1,4 @@
-"""The README refresher copies generated Markdown into its include blocks."""
+"""The repository tools: README include blocks, pipeline timing, table comparison."""
 
 import pytest
 
@@ -28,3 +28,17 @@ def test_stage_times_come_from_the_running_stage_lines():
     assert stages[0][1] >= 0.3 and abs(sum(s for _, s in stages) - total) < 0.5
     text = report(["dvc", "repro"], rc, total, stages)
     assert "| `a` |" in text and "exit status 0" in text
+
+
+def test_table_comparison_known_answer():
+    from tools.precision_check import accuracy_cells, compare, difference_error
+
+    before = accuracy_cells("algorithm,IID,r=1.0\nOracle,90.00,-\nFedAvg,40.00,50.00\n")
+    after = accuracy_cells("algorithm,IID,r=1.0\nOracle,88.00,-\nFedAvg,47.00,49.00\n")
+    assert before == {("Oracle", "IID"): 90.0, ("FedAvg", "IID"): 40.0, ("FedAvg", "r=1.0"): 50.0}
+    c = compare(before, after, tolerance=5.0)
+    assert c["cells"] == 3 and c["within"] == 2 and c["worst"] == ("FedAvg", "IID") and c["worst_diff"] == 7.0
+    assert c["mean_abs"] == pytest.approx(10 / 3) and c["mean"] == pytest.approx(4 / 3)
+    assert difference_error(100) == pytest.approx(100 * (0.5 / 100) ** 0.5)
+    with pytest.raises(SystemExit, match="different cells"):
+        compare(before, {("Oracle", "IID"): 1.0}, 5.0)

@@ -1,0 +1,103 @@
+"""Compare the generated tables with those of an earlier commit and write reports/precision.md.
+
+    python tools/precision_check.py --before 8a31f92 --label "float32 -> bfloat16"
+
+Written for the train.precision change (float32 cells at ``--before``, the current params'
+cells in reports/tables): per table the mean and largest absolute difference of the accuracy
+cells, the mean signed difference, and how many of the paper's claims hold at each side. The
+earlier tables come from git (``git show REV:reports/tables/...``), so both sides are files
+anyone can regenerate with `dvc repro` at that commit.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+TABLES = ROOT / "reports" / "tables"
+OUT = ROOT / "reports" / "precision.md"
+
+
+def read_at(rev: str | None, relative: str) -> str:
+    if rev is None:
+        return (ROOT / relative).read_text()
+    return subprocess.run(["git", "show", f"{rev}:{relative}"], cwd=ROOT, check=True, capture_output=True, text=True).stdout
+
+
+def accuracy_cells(text: str) -> dict[tuple[str, str], float]:
+    """{(algorithm, column): accuracy} of a table CSV, "-" cells left out."""
+    rows = list(csv.DictReader(io.StringIO(text)))
+    return {(row["algorithm"], col): float(v) for row in rows for col, v in row.items() if col != "algorithm" and v != "-"}
+
+
+def difference_error(n_test: int) -> float:
+    """Binomial standard error (points) of the difference of two accuracies near 50% on
+    ``n_test`` images: the scale on which a changed training trajectory moves a cell."""
+    return 100.0 * math.sqrt(2 * 0.25 / n_test)
+
+
+def compare(before: dict, after: dict, tolerance: float) -> dict:
+    if before.keys() != after.keys():
+        raise SystemExit(f"the tables have different cells: {sorted(before.keys() ^ after.keys())}")
+    diffs = {k: after[k] - before[k] for k in before}
+    worst = max(diffs, key=lambda k: abs(diffs[k]))
+    n = len(diffs)
+    return {
+        "cells": n,
+        "mean_abs": sum(abs(d) for d in diffs.values()) / n,
+        "mean": sum(diffs.values()) / n,
+        "within": sum(abs(d) <= tolerance for d in diffs.values()),
+        "worst": worst,
+        "worst_diff": diffs[worst],
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--before", required=True, help="git revision of the earlier tables")
+    ap.add_argument("--label", default="", help="what changed between the two (for the report)")
+    args = ap.parse_args()
+    n_test = len(json.loads((ROOT / "data" / "shards" / "shards.json").read_text())["test"])
+    tol = difference_error(n_test)
+    lines = [
+        f"# Tables before and after: {args.label or args.before}",
+        "",
+        f"Command: `python tools/precision_check.py --before {args.before}" + (f' --label "{args.label}"' if args.label else "") + "`. "
+        f"Before: the tables committed at `{args.before}`; after: reports/tables as generated now. Differences in "
+        f"accuracy points (after minus before). On {n_test} test images the binomial standard error of the difference of two "
+        f"accuracies near 50% is {tol:.1f} points: the column 'within' counts the cells that moved less than that.",
+        "",
+        f"| table | cells | mean abs. difference | mean difference | within {tol:.1f} points | largest difference |",
+        "|---|---|---|---|---|---|",
+    ]
+    totals = []
+    for t in (2, 3, 4, 5, 6):
+        rel = f"reports/tables/table{t}.csv"
+        c = compare(accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(None, rel)), tol)
+        totals.append(c)
+        (alg, col), d = c["worst"], c["worst_diff"]
+        lines.append(f"| {t} | {c['cells']} | {c['mean_abs']:.2f} | {c['mean']:+.2f} | {c['within']} | {d:+.2f} ({alg}, {col}) |")
+    n = sum(c["cells"] for c in totals)
+    lines.append(
+        f"| all | {n} | {sum(c['mean_abs'] * c['cells'] for c in totals) / n:.2f} | {sum(c['mean'] * c['cells'] for c in totals) / n:+.2f} | "
+        f"{sum(c['within'] for c in totals)} | |"
+    )
+    claims = [json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, None)]
+    held = [sum(c["holds_in_ours"] for c in cl) for cl in claims]
+    changed = [a["claim"] for a, b in zip(*claims) if a["holds_in_ours"] != b["holds_in_ours"]]
+    lines += ["", f"Paper claims that hold in ours: {held[0]} of {len(claims[0])} before, {held[1]} of {len(claims[1])} after."]
+    if changed:
+        lines += ["", "Claims whose verdict changed:", ""] + [f"- {c}" for c in changed]
+    OUT.write_text("\n".join(lines) + "\n")
+    print(f"precision_check: {n} cells compared; report {OUT}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
