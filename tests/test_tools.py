@@ -42,3 +42,12 @@ def test_table_comparison_known_answer():
     assert difference_error(100) == pytest.approx(100 * (0.5 / 100) ** 0.5)
     with pytest.raises(SystemExit, match="different cells"):
         compare(before, {("Oracle", "IID"): 1.0}, 5.0)
+
+
+def test_transfer_summary_separates_the_diagonal():
+    import numpy as np
+
+    from tools.transfer_check import summary
+
+    m = np.array([[80.0, 10.0, np.nan], [20.0, 60.0, 30.0], [0.0, 40.0, 70.0]])
+    assert summary(m) == pytest.approx((70.0, 20.0))

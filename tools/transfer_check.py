@@ -1,0 +1,78 @@
+"""The synthetic benchmark's cross-category transfer matrix (DESIGN: "a model trained on one
+category transfers imperfectly to others, while one model trained on all categories does well"),
+written to reports/transfer.md and reports/figures/transfer_matrix.png.
+
+    python tools/transfer_check.py
+
+Each r = 1.0 robot (one category) trains alone from the seeded start for the cells' whole budget
+(train.rounds x train.local_epochs epochs in one run of local_train, at the first round's
+learning rate), and is scored on every category's test images (fogl.transfer.transfer_matrix).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from fogl.cells import model_config, partition_for  # noqa: E402
+from fogl.config import Params, Settings  # noqa: E402
+from fogl.data.prepared import load_prepared  # noqa: E402
+from fogl.experiment import build_environment, initial_state  # noqa: E402
+from fogl.plots import cross_evaluation_heatmap  # noqa: E402
+from fogl.transfer import transfer_matrix  # noqa: E402
+
+OUT = ROOT / "reports" / "transfer.md"
+FIG = ROOT / "reports" / "figures" / "transfer_matrix.png"
+
+
+def summary(matrix: np.ndarray) -> tuple[float, float]:
+    """(mean of the diagonal, mean off the diagonal), NaN cells (no test image) left out."""
+    diag = np.diag(matrix)
+    off = matrix[~np.eye(len(matrix), dtype=bool)]
+    return float(np.nanmean(diag)), float(np.nanmean(off))
+
+
+def main() -> None:
+    import torch
+    from tqdm import tqdm
+
+    settings = Settings.from_params(Params.load(ROOT / "params.yaml"))
+    torch.set_num_threads(settings.torch_threads)
+    cornell = load_prepared(ROOT / "data/prepared/cornell")
+    partition = partition_for(cornell, settings.partition, 1.0)
+    mc = model_config(settings, "grconvnet")
+    env = build_environment(cornell, partition, mc, settings.train, settings.seed)
+    categories = [cornell.index[int(row)]["category"] for row in env.test.rows]
+    epochs = settings.rounds * settings.train.epochs
+    matrix, names = transfer_matrix(env.model, env.robots, initial_state(mc, settings.seed), env.test, categories, epochs, progress=lambda xs: tqdm(xs, desc="transfer", unit="robot"))
+    diag, off = summary(matrix)
+    per_test = [sum(c == n for c in categories) for n in names]
+    cross_evaluation_heatmap(matrix, [0] * len(names), names, FIG, title=f"Transfer: lone category models ({epochs} epochs) on each category's test images")
+    lines = [
+        "# Cross-category transfer of the synthetic benchmark",
+        "",
+        f"Command: `python tools/transfer_check.py` (default params: {epochs} epochs = train.rounds x train.local_epochs, "
+        f"train.precision = {settings.train.precision}). Row: the model of the robot holding only that category at r = 1.0; "
+        f"column: that category's test images ({min(per_test)}-{max(per_test)} each). Grasp accuracy (%).",
+        "",
+        f"Mean on its own category: **{diag:.1f} %**; mean on the other categories: **{off:.1f} %** "
+        "(Oracle, one model on all categories, is in Table II).",
+        "",
+        "![transfer matrix](figures/transfer_matrix.png)",
+        "",
+        "| model of \\ test images of | " + " | ".join(names) + " |",
+        "|---|" + "---|" * len(names),
+    ]
+    for name, row in zip(names, matrix):
+        lines.append(f"| {name} | " + " | ".join("-" if np.isnan(v) else f"{v:.0f}" for v in row) + " |")
+    OUT.write_text("\n".join(lines) + "\n")
+    print(f"transfer_check: own category {diag:.1f} %, others {off:.1f} %; report {OUT}")
+
+
+if __name__ == "__main__":
+    main()
