@@ -50,9 +50,9 @@ train:
   optimizer: adam          # adam | sgd
   lr: 0.002
   lr_decay: 0.75           # learning rate x this every round
-  precision: bfloat16      # float32 | bfloat16: the training forward pass under CPU bfloat16 autocast
-                           # (faster cells here; accuracies against float32: reports/precision.md);
-                           # float32 on CPUs without AVX512-BF16 / AMX, where bfloat16 is emulated
+  precision: float32       # float32 | bfloat16 (local training's forward pass under CPU bfloat16 autocast:
+                           # dvc repro 45 instead of 54 min here, tables a mean 1.9 points lower,
+                           # reports/precision.md; only worth it on CPUs with AMX / AVX512-BF16)
   momentum: 0.9            # SGD only
   weight_decay: 0.0
   evaluate_every: 1        # test accuracy every k rounds (and at the last)

@@ -1,12 +1,12 @@
 """Compare the generated tables with those of an earlier commit and write reports/precision.md.
 
-    python tools/precision_check.py --before 8a31f92 --label "float32 -> bfloat16"
+    python tools/precision_check.py --before 8a31f92 --after 64bb5a6 --label "float32 -> bfloat16"
 
-Written for the train.precision change (float32 cells at ``--before``, the current params'
-cells in reports/tables): per table the mean and largest absolute difference of the accuracy
+Written for the train.precision option (float32 tables at ``--before``, bfloat16 ones at
+``--after``; without ``--after``, the working tree's reports/tables): per table the mean and largest absolute difference of the accuracy
 cells, the mean signed difference, and how many of the paper's claims hold at each side. The
-earlier tables come from git (``git show REV:reports/tables/...``), so both sides are files
-anyone can regenerate with `dvc repro` at that commit.
+tables come from git (``git show REV:reports/tables/...``), so both sides are files anyone can
+regenerate with `dvc repro` at that commit.
 """
 
 from __future__ import annotations
@@ -43,6 +43,12 @@ def difference_error(n_test: int) -> float:
     return 100.0 * math.sqrt(2 * 0.25 / n_test)
 
 
+def row_kind(algorithm: str) -> str:
+    if algorithm.startswith("FOGL"):
+        return "FOGL-*"
+    return "Oracle, Ensemble" if algorithm in ("Oracle", "Ensemble") else "federated baselines"
+
+
 def compare(before: dict, after: dict, tolerance: float) -> dict:
     if before.keys() != after.keys():
         raise SystemExit(f"the tables have different cells: {sorted(before.keys() ^ after.keys())}")
@@ -62,6 +68,7 @@ def compare(before: dict, after: dict, tolerance: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", required=True, help="git revision of the earlier tables")
+    ap.add_argument("--after", default=None, help="git revision of the later tables (default: the working tree)")
     ap.add_argument("--label", default="", help="what changed between the two (for the report)")
     args = ap.parse_args()
     n_test = len(json.loads((ROOT / "data" / "shards" / "shards.json").read_text())["test"])
@@ -69,18 +76,21 @@ def main() -> None:
     lines = [
         f"# Tables before and after: {args.label or args.before}",
         "",
-        f"Command: `python tools/precision_check.py --before {args.before}" + (f' --label "{args.label}"' if args.label else "") + "`. "
-        f"Before: the tables committed at `{args.before}`; after: reports/tables as generated now. Differences in "
+        f"Command: `python tools/precision_check.py --before {args.before}" + (f" --after {args.after}" if args.after else "") + (f' --label "{args.label}"' if args.label else "") + "`. "
+        f"Before: the tables committed at `{args.before}`; after: " + (f"those committed at `{args.after}`" if args.after else "reports/tables as generated now") + ". Differences in "
         f"accuracy points (after minus before). On {n_test} test images the binomial standard error of the difference of two "
         f"accuracies near 50% is {tol:.1f} points: the column 'within' counts the cells that moved less than that.",
         "",
         f"| table | cells | mean abs. difference | mean difference | within {tol:.1f} points | largest difference |",
         "|---|---|---|---|---|---|",
     ]
-    totals = []
+    totals, by_kind = [], {}
     for t in (2, 3, 4, 5, 6):
         rel = f"reports/tables/table{t}.csv"
-        c = compare(accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(None, rel)), tol)
+        before, after = accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(args.after, rel))
+        c = compare(before, after, tol)
+        for key in before.keys() & after.keys():
+            by_kind.setdefault(row_kind(key[0]), []).append(after[key] - before[key])
         totals.append(c)
         (alg, col), d = c["worst"], c["worst_diff"]
         lines.append(f"| {t} | {c['cells']} | {c['mean_abs']:.2f} | {c['mean']:+.2f} | {c['within']} | {d:+.2f} ({alg}, {col}) |")
@@ -89,7 +99,10 @@ def main() -> None:
         f"| all | {n} | {sum(c['mean_abs'] * c['cells'] for c in totals) / n:.2f} | {sum(c['mean'] * c['cells'] for c in totals) / n:+.2f} | "
         f"{sum(c['within'] for c in totals)} | |"
     )
-    claims = [json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, None)]
+    lines += ["", "By row (cells that appear in several tables count once per table):", "", "| rows | cells | mean abs. difference | mean difference |", "|---|---|---|---|"]
+    for kind, d in sorted(by_kind.items()):
+        lines.append(f"| {kind} | {len(d)} | {sum(abs(x) for x in d) / len(d):.2f} | {sum(d) / len(d):+.2f} |")
+    claims = [json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, args.after)]
     held = [sum(c["holds_in_ours"] for c in cl) for cl in claims]
     changed = [a["claim"] for a, b in zip(*claims) if a["holds_in_ours"] != b["holds_in_ours"]]
     lines += ["", f"Paper claims that hold in ours: {held[0]} of {len(claims[0])} before, {held[1]} of {len(claims[1])} after."]

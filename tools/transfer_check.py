@@ -23,7 +23,7 @@ from fogl.cells import model_config, partition_for  # noqa: E402
 from fogl.config import Params, Settings  # noqa: E402
 from fogl.data.prepared import load_prepared  # noqa: E402
 from fogl.experiment import build_environment, initial_state  # noqa: E402
-from fogl.plots import cross_evaluation_heatmap  # noqa: E402
+from fogl.plots import _save  # noqa: E402
 from fogl.transfer import transfer_matrix  # noqa: E402
 
 OUT = ROOT / "reports" / "transfer.md"
@@ -35,6 +35,20 @@ def summary(matrix: np.ndarray) -> tuple[float, float]:
     diag = np.diag(matrix)
     off = matrix[~np.eye(len(matrix), dtype=bool)]
     return float(np.nanmean(diag)), float(np.nanmean(off))
+
+
+def plot(matrix: np.ndarray, names: list[str], path: Path, title: str) -> None:
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    im = ax.imshow(matrix, vmin=0, vmax=100, cmap="viridis")
+    ax.set_xticks(range(len(names)), names, rotation=90, fontsize=7)
+    ax.set_yticks(range(len(names)), names, fontsize=7)
+    ax.set_xlabel("test images of category")
+    ax.set_ylabel("model trained on category alone")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
+    _save(fig, path)
 
 
 def main() -> None:
@@ -52,7 +66,7 @@ def main() -> None:
     matrix, names = transfer_matrix(env.model, env.robots, initial_state(mc, settings.seed), env.test, categories, epochs, progress=lambda xs: tqdm(xs, desc="transfer", unit="robot"))
     diag, off = summary(matrix)
     per_test = [sum(c == n for c in categories) for n in names]
-    cross_evaluation_heatmap(matrix, [0] * len(names), names, FIG, title=f"Transfer: lone category models ({epochs} epochs) on each category's test images")
+    plot(matrix, names, FIG, f"Lone category models ({epochs} epochs) on each category's test images")
     lines = [
         "# Cross-category transfer of the synthetic benchmark",
         "",
