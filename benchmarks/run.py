@@ -44,19 +44,23 @@ from fogl.federated.training import forward_precision, make_optimizer  # noqa: E
 from fogl.grasp import correct_flags, grasps_to_rectangles  # noqa: E402
 from fogl.method.fogl import evaluate_on_robots  # noqa: E402
 from fogl.federated.messages import EvaluationRequest  # noqa: E402
-from fogl.cells import partition_for  # noqa: E402
+from fogl.cells import model_config, partition_for  # noqa: E402
 from fogl.plots import _save  # noqa: E402
 
 OUT = ROOT / "reports" / "benchmarks.md"
 FIG = ROOT / "reports" / "figures" / "benchmark_scaling.png"
 
 
-def setup(r: float, rounds: int | None = None):
+def setup(r: float, rounds: int | None = None, backbone: str | None = None):
+    """(settings, prepared Cornell set, partition at ``r``, environment) from params.yaml;
+    ``rounds`` / ``backbone`` override the params' (``settings.model`` follows ``backbone``)."""
+    from dataclasses import replace
+
     settings = Settings.from_params(Params.load(ROOT / "params.yaml"))
     if rounds:
-        from dataclasses import replace
-
         settings = replace(settings, rounds=rounds)
+    if backbone:
+        settings = replace(settings, model=model_config(settings, backbone))
     torch.set_num_threads(settings.torch_threads)
     cornell = load_prepared(ROOT / "data/prepared/cornell")
     partition = partition_for(cornell, settings.partition, r)

@@ -3,8 +3,9 @@
     python tools/precision_check.py --before 8a31f92 --after 64bb5a6 --label "float32 -> bfloat16"
 
 Written for the train.precision option (float32 tables at ``--before``, bfloat16 ones at
-``--after``; without ``--after``, the working tree's reports/tables): per table the mean and largest absolute difference of the accuracy
-cells, the mean signed difference, and how many of the paper's claims hold at each side. The
+``--after``; without ``--after``, the working tree's reports/tables): per table the mean and
+largest absolute difference of the accuracy cells, the mean signed difference, and how many of
+the paper's claims hold at each side. The
 tables come from git (``git show REV:reports/tables/...``), so both sides are files anyone can
 regenerate with `dvc repro` at that commit.
 """
@@ -21,7 +22,6 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-TABLES = ROOT / "reports" / "tables"
 OUT = ROOT / "reports" / "precision.md"
 
 
@@ -37,10 +37,20 @@ def accuracy_cells(text: str) -> dict[tuple[str, str], float]:
     return {(row["algorithm"], col): float(v) for row in rows for col, v in row.items() if col != "algorithm" and v != "-"}
 
 
+def test_set_size() -> int:
+    """Test images of the partition stage's split (data/shards/shards.json)."""
+    return len(json.loads((ROOT / "data" / "shards" / "shards.json").read_text())["test"])
+
+
+def binomial_error(n_test: int) -> float:
+    """Binomial standard error (points) of one accuracy near 50% on ``n_test`` images."""
+    return 100.0 * math.sqrt(0.25 / n_test)
+
+
 def difference_error(n_test: int) -> float:
-    """Binomial standard error (points) of the difference of two accuracies near 50% on
-    ``n_test`` images: the scale on which a changed training trajectory moves a cell."""
-    return 100.0 * math.sqrt(2 * 0.25 / n_test)
+    """Standard error (points) of the difference of two such accuracies: the scale on which a
+    changed training trajectory moves a cell."""
+    return math.sqrt(2) * binomial_error(n_test)
 
 
 def row_kind(algorithm: str) -> str:
@@ -62,6 +72,7 @@ def compare(before: dict, after: dict, tolerance: float) -> dict:
         "within": sum(abs(d) <= tolerance for d in diffs.values()),
         "worst": worst,
         "worst_diff": diffs[worst],
+        "diffs": diffs,
     }
 
 
@@ -71,7 +82,7 @@ def main() -> None:
     ap.add_argument("--after", default=None, help="git revision of the later tables (default: the working tree)")
     ap.add_argument("--label", default="", help="what changed between the two (for the report)")
     args = ap.parse_args()
-    n_test = len(json.loads((ROOT / "data" / "shards" / "shards.json").read_text())["test"])
+    n_test = test_set_size()
     tol = difference_error(n_test)
     lines = [
         f"# Tables before and after: {args.label or args.before}",
@@ -87,10 +98,9 @@ def main() -> None:
     totals, by_kind = [], {}
     for t in (2, 3, 4, 5, 6):
         rel = f"reports/tables/table{t}.csv"
-        before, after = accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(args.after, rel))
-        c = compare(before, after, tol)
-        for key in before.keys() & after.keys():
-            by_kind.setdefault(row_kind(key[0]), []).append(after[key] - before[key])
+        c = compare(accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(args.after, rel)), tol)
+        for (algorithm, _), d in c["diffs"].items():
+            by_kind.setdefault(row_kind(algorithm), []).append(d)
         totals.append(c)
         (alg, col), d = c["worst"], c["worst_diff"]
         lines.append(f"| {t} | {c['cells']} | {c['mean_abs']:.2f} | {c['mean']:+.2f} | {c['within']} | {d:+.2f} ({alg}, {col}) |")

@@ -19,6 +19,7 @@ sys.path.insert(0, str(ROOT))
 from fogl.cells import CellSpec  # noqa: E402
 from fogl.config import Params  # noqa: E402
 from fogl.sweep import run_cells  # noqa: E402
+from tools.precision_check import binomial_error, test_set_size  # noqa: E402
 
 OUT = ROOT / "reports" / "scale_check.md"
 SETTINGS = {
@@ -43,11 +44,12 @@ def main() -> None:
     for name, overrides in SETTINGS.items():
         results = run_cells(CELLS, ROOT / "params.yaml", ROOT / "data/prepared/cornell", None, workers, overrides=overrides, desc=name)
         rows.append((name, [r.accuracy for r in results], sum(r.seconds for r in results)))
+    n_test = test_set_size()
     lines = [
         "# Training settings of equal compute (and one larger budget): Oracle and FedAvg",
         "",
         "Command: `python tools/scale_check.py` (default scale otherwise, including train.precision). Grasp accuracy on the test set (%); "
-        "142 test images, so one cell's binomial standard error is about 4 points.",
+        f"{n_test} test images, so one cell's binomial standard error is about {binomial_error(n_test):.0f} points.",
         "",
         "| setting (rounds x local epochs) | Oracle | FedAvg IID | FedAvg r=1.0 | IID minus r=1.0 | compute (s) |",
         "|---|---|---|---|---|---|",

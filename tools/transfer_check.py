@@ -19,10 +19,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from fogl.cells import model_config, partition_for  # noqa: E402
-from fogl.config import Params, Settings  # noqa: E402
-from fogl.data.prepared import load_prepared  # noqa: E402
-from fogl.experiment import build_environment, initial_state  # noqa: E402
+from benchmarks.run import setup  # noqa: E402
+from fogl.experiment import initial_state  # noqa: E402
 from fogl.plots import _save  # noqa: E402
 from fogl.transfer import transfer_matrix  # noqa: E402
 
@@ -52,18 +50,12 @@ def plot(matrix: np.ndarray, names: list[str], path: Path, title: str) -> None:
 
 
 def main() -> None:
-    import torch
     from tqdm import tqdm
 
-    settings = Settings.from_params(Params.load(ROOT / "params.yaml"))
-    torch.set_num_threads(settings.torch_threads)
-    cornell = load_prepared(ROOT / "data/prepared/cornell")
-    partition = partition_for(cornell, settings.partition, 1.0)
-    mc = model_config(settings, "grconvnet")
-    env = build_environment(cornell, partition, mc, settings.train, settings.seed)
+    settings, cornell, _, env = setup(1.0, backbone="grconvnet")
     categories = [cornell.index[int(row)]["category"] for row in env.test.rows]
     epochs = settings.rounds * settings.train.epochs
-    matrix, names = transfer_matrix(env.model, env.robots, initial_state(mc, settings.seed), env.test, categories, epochs, progress=lambda xs: tqdm(xs, desc="transfer", unit="robot"))
+    matrix, names = transfer_matrix(env.model, env.robots, initial_state(settings.model, settings.seed), env.test, categories, epochs, progress=lambda xs: tqdm(xs, desc="transfer", unit="robot"))
     diag, off = summary(matrix)
     per_test = [sum(c == n for c in categories) for n in names]
     plot(matrix, names, FIG, f"Lone category models ({epochs} epochs) on each category's test images")
