@@ -20,7 +20,7 @@ repro: install
 test: install
 	$(PY) -m pytest -q
 
-# Benchmarks (issue: speed). Flower's simulation engine lives in its own environment: its pins
+# Benchmarks. Flower's simulation engine lives in its own environment: its pins
 # clash with MLflow's, and the Flower cell needs only the training code (no DVC, no MLflow).
 VENV_FLOWER ?= .venv-flower
 FLOWER_DEPS := $(shell grep -E '^(torch|torchvision|numpy)==' constraints.txt) scikit-learn opencv-python-headless pandas pyyaml tqdm matplotlib 'flwr[simulation]>=1.21'

@@ -1,14 +1,25 @@
+# Stage deps list exactly the fogl/ modules each stage script runs and params exactly the keys
+# its read_params() reads; tests/test_pipeline_files.py checks both against the code.
 stages:
   generate:
     cmd: python stages/generate.py
     deps:
-      - stages/generate.py
-      - fogl/data/synthetic.py
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
       - fogl/data/cornell.py
-      - fogl/data/jacquard.py
-      - fogl/data/images.py
       - fogl/data/cornell_objects.csv
-      - fogl/viz.py
+      - fogl/data/images.py
+      - fogl/data/jacquard.py
+      - fogl/data/synthetic.py
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/overlays.py
+      - stages/generate.py
     params:
       - seed
       - generate
@@ -21,15 +32,23 @@ stages:
   prepare:
     cmd: python stages/prepare.py
     deps:
-      - stages/prepare.py
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
+      - fogl/data/cornell.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/images.py
+      - fogl/data/jacquard.py
       - fogl/data/prepare.py
       - fogl/data/prepared.py
-      - fogl/data/cornell.py
-      - fogl/data/jacquard.py
-      - fogl/data/images.py
-      - fogl/data/categories.py
-      - fogl/data/cornell_objects.csv
-      - fogl/viz.py
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/overlays.py
+      - stages/prepare.py
       - ${data.cornell_dir}
       - ${data.jacquard_dir}
     params:
@@ -46,8 +65,18 @@ stages:
   partition:
     cmd: python stages/partition.py
     deps:
-      - stages/partition.py
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - stages/partition.py
       - data/prepared/cornell
     params:
       - seed
@@ -62,20 +91,34 @@ stages:
   baseline:
     cmd: python stages/focus_baseline.py
     deps:
-      - fogl/cells.py
+      - fogl/__init__.py
+      - fogl/cli.py
       - fogl/config.py
-      - fogl/experiment.py
-      - fogl/focus.py
-      - fogl/federated
-      - fogl/method
-      - fogl/models
-      - fogl/grasp
+      - fogl/data/__init__.py
       - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/focus.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - stages/focus_baseline.py
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
-      - stages/focus_baseline.py
     params: &focus_params
       - seed
       - r
@@ -88,6 +131,7 @@ stages:
       - partition
       - model
       - train
+      - regressors
       - fedprox
       - distill
       - server
@@ -100,20 +144,34 @@ stages:
   step1:
     cmd: python stages/step1.py
     deps:
-      - fogl/cells.py
+      - fogl/__init__.py
+      - fogl/cli.py
       - fogl/config.py
-      - fogl/experiment.py
-      - fogl/focus.py
-      - fogl/federated
-      - fogl/method
-      - fogl/models
-      - fogl/grasp
+      - fogl/data/__init__.py
       - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/focus.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - stages/step1.py
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
-      - stages/step1.py
     params: *focus_params
     outs:
       - results/focus/step1
@@ -121,15 +179,35 @@ stages:
   step2:
     cmd: python stages/step2.py
     deps:
-      - fogl/focus.py
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/focus.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
       - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
       - fogl/method
-      - fogl/models
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - stages/step2.py
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
       - results/focus/step1
-      - stages/step2.py
     params: *focus_params
     outs:
       - results/focus/step2
@@ -137,17 +215,56 @@ stages:
   ensemble:
     cmd: python stages/ensemble.py
     deps:
-      - fogl/focus.py
-      - fogl/federated/evaluation.py
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/focus.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
       - fogl/models
-      - fogl/plots.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/figures.py
+      - fogl/tracking.py
+      - stages/ensemble.py
       - data/prepared/cornell
+      - data/prepared/jacquard
       - data/shards
       - results/focus/baseline.json
       - results/focus/step1
       - results/focus/step2
-      - stages/ensemble.py
-    params: *focus_params
+    params:
+      - seed
+      - r
+      - algorithm
+      - variant
+      - scenario
+      - backbone
+      - init
+      - prepare.size_px
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute.torch_threads
+      - tracking.mlflow
     metrics:
       - reports/metrics.json:
           cache: false
@@ -159,9 +276,8 @@ stages:
           cache: false
 
   # ---------------------------------------------------------------- the table sweep
-  # One stage per table (a column is too few cells to keep two workers busy); shared cells run once (fogl.tables.sweep_groups). The list is
-  # checked against the library by tests/test_pipeline_files.py. MLflow logging code
-  # (fogl/tracking.py) is deliberately not a dependency: it does not change any result.
+  # One stage per table (a column is too few cells to keep two workers busy); a cell two
+  # tables share runs once, in the first (fogl.experiments.paper.sweep_groups).
   cells:
     foreach:
       - table2
@@ -172,33 +288,50 @@ stages:
     do:
       cmd: python stages/cells.py ${item}
       deps:
-        - fogl/cells.py
+        - fogl/__init__.py
+        - fogl/cli.py
         - fogl/config.py
-        - fogl/experiment.py
-        - fogl/sweep.py
-        - fogl/tables.py
-        - fogl/federated
-        - fogl/method
-        - fogl/models
-        - fogl/grasp
+        - fogl/data/__init__.py
         - fogl/data/augment.py
+        - fogl/data/categories.py
+        - fogl/data/cornell_objects.csv
         - fogl/data/partition.py
         - fogl/data/prepared.py
+        - fogl/errors.py
+        - fogl/experiments/__init__.py
+        - fogl/experiments/paper.py
+        - fogl/experiments/pool.py
+        - fogl/experiments/run.py
+        - fogl/experiments/settings.py
+        - fogl/experiments/spec.py
+        - fogl/federated
+        - fogl/grasp
+        - fogl/io.py
+        - fogl/method
+        - fogl/models/__init__.py
+        - fogl/models/base.py
+        - fogl/models/grconvnet.py
+        - fogl/models/registry.py
+        - fogl/models/regressors.py
+        - fogl/reporting/__init__.py
+        - fogl/reporting/figures.py
+        - fogl/tracking.py
+        - stages/cells.py
         - data/prepared/cornell
         - data/prepared/jacquard
-        - stages/cells.py
       params:
         - seed
         - prepare.size_px
         - partition
         - model
         - train
+        - regressors
         - fedprox
         - distill
         - server
         - fogl
         - pretrain
-        - compute.torch_threads
+        - compute
         - tracking
       outs:
         - results/cells/${item}
@@ -207,11 +340,36 @@ stages:
   tables:
     cmd: python stages/tables.py
     deps:
-      - fogl/tables.py
-      - fogl/claims.py
-      - fogl/paper_tables.csv
-      - fogl/plots.py
-      - fogl/method/fogl.py
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/paper.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/claims.py
+      - fogl/reporting/figures.py
+      - fogl/reporting/paper_tables.csv
+      - fogl/reporting/summary.py
+      - fogl/reporting/tables.py
       - stages/tables.py
       - results/cells/table2
       - results/cells/table3

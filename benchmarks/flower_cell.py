@@ -11,24 +11,25 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
 
 _CACHE: dict = {}
 _RESULT: dict = {}
 
 
 def _environment():
-    """The benchmark's cell (benchmarks/run.py's setup), built once per process: the ServerApp's
-    and each ClientApp actor's."""
+    """The benchmark's FedAvg cell (the library's build_run), built once per process: the
+    ServerApp's and each ClientApp actor's."""
     if "env" not in _CACHE:
-        from benchmarks.run import setup
+        from fogl.experiments import CellSpec, Datasets, build_run
+        from fogl.experiments.settings import Settings
 
-        _CACHE["settings"], _, _, _CACHE["env"] = setup(float(_CACHE.get("r", 1.0)))
+        data = Datasets.load(ROOT / "data/prepared/cornell")
+        run = build_run(CellSpec("fedavg", float(_CACHE.get("r", 1.0))), Settings.load(ROOT / "params.yaml"), data)
+        _CACHE["settings"], _CACHE["env"] = run.settings, run.env
     return _CACHE["settings"], _CACHE["env"]
 
 
@@ -65,7 +66,7 @@ def run_flower(r: float = 1.0) -> tuple[float, float]:
     """Seconds (simulation only) and the final global model's test accuracy (%)."""
     from flwr.simulation import run_simulation
 
-    from fogl.experiment import initial_state
+    from fogl.federated.environment import initial_state
     from fogl.federated.evaluation import accuracy
 
     _CACHE["r"] = r

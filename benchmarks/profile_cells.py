@@ -14,18 +14,16 @@ from __future__ import annotations
 
 import cProfile
 import pstats
-import sys
 import time
 from pathlib import Path
 
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from fogl.experiments import CellSpec, Datasets, run_cell
+from fogl.experiments.settings import Settings
+from fogl.reporting.measurement import machine
 
-from benchmarks.run import machine  # noqa: E402
-from fogl.cells import CellSpec, run_cell  # noqa: E402
-from fogl.sweep import load_inputs, settings_from  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 OUT = ROOT / "reports" / "profile.md"
 CELLS = (
@@ -46,7 +44,7 @@ PHASES = (
     ("server distillation (FedDF / FedDistill)", "federated/server.py", "distill"),
     ("aggregation", "federated/aggregation.py", "weighted_average"),
     ("grasp decoding and the rectangle metric", "grasp/metric.py", "correct_flags"),
-    ("pretraining (Exp 4)", "cells.py", "start_state"),
+    ("pretraining (Exp 4)", "experiments/run.py", "start_state"),
 )
 
 
@@ -55,20 +53,20 @@ def cumulative(stats: pstats.Stats, suffix: str, name: str) -> float:
 
 
 def main() -> None:
-    settings = settings_from(ROOT / "params.yaml")
+    settings = Settings.load(ROOT / "params.yaml")
     torch.set_num_threads(settings.torch_threads)
-    cornell, jacquard = load_inputs(ROOT / "data/prepared/cornell", ROOT / "data/prepared/jacquard")
+    data = Datasets.load(ROOT / "data/prepared/cornell", ROOT / "data/prepared/jacquard")
     rows, op_table = [], ""
     for i, spec in enumerate(CELLS):
         prof = cProfile.Profile()
         t0 = time.perf_counter()
         if i == 0:
             with torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as tp:
-                prof.runcall(run_cell, spec, settings, cornell, jacquard)
+                prof.runcall(run_cell, spec, settings, data)
                 wall = time.perf_counter() - t0
             op_table = tp.key_averages().table(sort_by="self_cpu_time_total", row_limit=12)
         else:
-            prof.runcall(run_cell, spec, settings, cornell, jacquard)
+            prof.runcall(run_cell, spec, settings, data)
             wall = time.perf_counter() - t0
         stats = pstats.Stats(prof)
         rows.append((spec.label, wall, {label: cumulative(stats, suffix, name) for label, suffix, name in PHASES}))

@@ -18,54 +18,46 @@ from __future__ import annotations
 import argparse
 import copy
 import json
-import os
-import platform
-import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from fogl.config import Params
+from fogl.data.augment import network_input
+from fogl.data.cornell import index_cornell, read_cornell_image
+from fogl.data.prepared import prepare_image
+from fogl.experiments import CellSpec, Datasets, build_run
+from fogl.experiments.run import partition_for
+from fogl.experiments.settings import Settings
+from fogl.federated.algorithms import make_strategy
+from fogl.federated.data import GraspData
+from fogl.federated.environment import Schedule, initial_state
+from fogl.federated.loop import run_rounds
+from fogl.federated.messages import EvaluationRequest
+from fogl.federated.robot import Robot
+from fogl.federated.training import forward_precision, make_optimizer
+from fogl.grasp import correct_flags, grasps_to_rectangles
+from fogl.method.fogl import evaluate_on_robots
+from fogl.reporting.figures import save_figure
+from fogl.reporting.measurement import machine
 
-from fogl.config import Params, Settings  # noqa: E402
-from fogl.data.augment import network_input  # noqa: E402
-from fogl.data.cornell import index_cornell, read_cornell_image  # noqa: E402
-from fogl.data.prepared import load_prepared, prepare_image  # noqa: E402
-from fogl.experiment import build_environment, initial_state  # noqa: E402
-from fogl.federated.algorithms import make_strategy  # noqa: E402
-from fogl.federated.data import GraspData  # noqa: E402
-from fogl.federated.evaluation import accuracy  # noqa: E402
-from fogl.federated.loop import run_rounds  # noqa: E402
-from fogl.federated.robot import Robot  # noqa: E402
-from fogl.federated.training import forward_precision, make_optimizer  # noqa: E402
-from fogl.grasp import correct_flags, grasps_to_rectangles  # noqa: E402
-from fogl.method.fogl import evaluate_on_robots  # noqa: E402
-from fogl.federated.messages import EvaluationRequest  # noqa: E402
-from fogl.cells import model_config, partition_for  # noqa: E402
-from fogl.plots import _save  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 OUT = ROOT / "reports" / "benchmarks.md"
 FIG = ROOT / "reports" / "figures" / "benchmark_scaling.png"
 
 
-def setup(r: float, rounds: int | None = None, backbone: str | None = None):
-    """(settings, prepared Cornell set, partition at ``r``, environment) from params.yaml;
-    ``rounds`` / ``backbone`` override the params' (``settings.model`` follows ``backbone``)."""
-    from dataclasses import replace
-
-    settings = Settings.from_params(Params.load(ROOT / "params.yaml"))
-    if rounds:
-        settings = replace(settings, rounds=rounds)
-    if backbone:
-        settings = replace(settings, model=model_config(settings, backbone))
-    torch.set_num_threads(settings.torch_threads)
-    cornell = load_prepared(ROOT / "data/prepared/cornell")
-    partition = partition_for(cornell, settings.partition, r)
-    env = build_environment(cornell, partition, settings.model, settings.train, settings.seed)
-    return settings, cornell, partition, env
+def setup(r: float, rounds: int | None = None, backbone: str = "grconvnet"):
+    """(settings, prepared Cornell set, partition at ``r``, environment) of a FedAvg run built
+    from params.yaml (the cells' own :func:`fogl.experiments.build_run`); ``rounds`` overrides
+    train.rounds."""
+    settings = Settings.load(ROOT / "params.yaml", {"train.rounds": rounds} if rounds else None)
+    data = Datasets.load(ROOT / "data/prepared/cornell")
+    run = build_run(CellSpec("fedavg", r, backbone=backbone), settings, data)
+    return run.settings, data.cornell, partition_for(data.cornell, run.settings.partition, r), run.env
 
 
 # ----------------------------------------------------------------------------- 1. naive loop
@@ -148,7 +140,8 @@ def naive_fedavg(settings, cornell, partition, raw_root: Path) -> tuple[float, f
 
 def ours_fedavg(settings, env) -> tuple[float, float]:
     t0 = time.perf_counter()
-    res = run_rounds(make_strategy("fedavg"), env.model, env.robots, env.server, initial_state(settings.model, settings.seed), settings.rounds, env.test)
+    start = initial_state(settings.model, settings.seed)
+    res = run_rounds(make_strategy("fedavg"), env, start, Schedule(settings.rounds))
     return time.perf_counter() - t0, res.history[-1].accuracy
 
 
@@ -229,7 +222,7 @@ def scaling(settings, env, sizes=(10, 20, 40)) -> list[dict]:
     for n in sizes:
         robots = robots_iid(env, settings, n)
         t0 = time.perf_counter()
-        run_rounds(make_strategy("fedavg"), env.model, robots, env.server, s0, 1, env.test, evaluate_every=0)
+        run_rounds(make_strategy("fedavg"), replace(env, robots=robots), s0, Schedule(1, evaluate_every=0))
         round_s = time.perf_counter() - t0
         request = EvaluationRequest({f"t{k}": s0 for k in range(n)})
         t0 = time.perf_counter()
@@ -257,16 +250,7 @@ def scaling_plot(rows: list[dict]) -> None:
     axes[1].legend(fontsize=8)
     for ax in axes:
         ax.grid(alpha=0.3)
-    _save(fig, FIG)
-
-
-def machine() -> str:
-    cpu = "unknown CPU"
-    try:
-        cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    return f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, torch {torch.__version__}, {torch.get_num_threads()} torch thread(s)"
+    save_figure(fig, FIG)
 
 
 def main() -> None:

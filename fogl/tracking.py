@@ -104,12 +104,12 @@ def settings_params(settings) -> dict:
 
 
 def log_cell(result, settings, stage: str, model_files: list[Path] = (), ensemble_model=None, extra_tags: dict | None = None) -> str:
-    """Log one finished cell (a :class:`fogl.cells.CellResult`); returns the run id."""
+    """Log one finished cell (a :class:`fogl.experiments.CellResult`); returns the run id."""
     _quiet()
     import mlflow
     from mlflow.tracking import MlflowClient
 
-    from .plots import cross_evaluation_heatmap
+    from .reporting.figures import cross_evaluation_heatmap
 
     client = MlflowClient()
     exp_id = init_store()
@@ -163,7 +163,7 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
         metrics = []
         for r, h in zip(fogl["step1"], result.history):
             step = r["round"] + 1
-            metrics += [("test_accuracy", h["accuracy"], step), ("n_clusters", len({l for l in r["labels"] if l >= 0}), step), ("n_eliminated", len(r["eliminated"]), step)]
+            metrics += [("test_accuracy", h["accuracy"], step), ("n_clusters", len({k for k in r["labels"] if k >= 0}), step), ("n_eliminated", len(r["eliminated"]), step)]
         _log_batch(client, step1.info.run_id, metrics, {"rounds": fogl["step1_rounds"]})
         # every round's M is in step1.json; one picture (the last round, which Step 2 used) is enough
         client.log_artifact(step1.info.run_id, str(tmp / "step1.json"))

@@ -1,51 +1,64 @@
-"""Stage `cells@<group>`: one table's cells (those not run for an earlier table) (see fogl.tables.sweep_groups), run
-in a process pool (compute.workers processes, one torch thread each), each logged to MLflow.
+"""Stage `cells@<table>`: one table's cells (those no earlier table ran, see
+fogl.experiments.paper.sweep_groups) in a process pool (compute.workers processes, one torch
+thread each), each logged to MLflow.
 
-Reads: seed, partition, prepare.size_px, model, train, fedprox, distill, server, fogl, pretrain,
-compute, tracking   Writes: results/cells/<group>.json, results/models/<group>/
+Reads: seed, partition, prepare.size_px, model, train, regressors, fedprox, distill, server, fogl,
+pretrain, compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/
 """
 
 import sys
 from pathlib import Path
 
+from fogl.cli import run
 from fogl.config import Params
+from fogl.errors import ConfigError
+from fogl.experiments.paper import sweep_groups
+from fogl.experiments.pool import PoolJob, run_cells
+from fogl.experiments.settings import Settings
 from fogl.io import atomic_dir, write_json
-from fogl.stage import run
-from fogl.sweep import run_cells, settings_from
-from fogl.tables import sweep_groups
 
 CORNELL, JACQUARD = Path("data/prepared/cornell"), Path("data/prepared/jacquard")
 
 
-def main() -> None:
-    from fogl.errors import ConfigError
+def read_params(p: Params) -> dict:
+    tracking = p.section("tracking")
+    return {
+        "settings": Settings.from_params(p),
+        "workers": p.section("compute").get("workers", int, low=1),
+        "mlflow": tracking.get("mlflow", bool),
+        "max_model_mb": tracking.get("max_model_mb", float, low=0.0),
+    }
 
+
+def main() -> None:
     group = sys.argv[1]
     groups = sweep_groups()
     if group not in groups:
         raise ConfigError(f"unknown cell group {group!r}; known: {', '.join(groups)}")
-    params = Params.load()
-    compute, tracking = params.section("compute"), params.section("tracking")
-    workers = compute.get("workers", int, low=1)
-    settings = settings_from("params.yaml")
-    specs = groups[group]
-    log = tracking.get("mlflow", bool)
+    cfg = read_params(Params.load())
 
     def on_result(result):
-        if log:
+        if cfg["mlflow"]:
             from fogl.tracking import log_cell
 
-            log_cell(result, settings, stage=f"cells@{group}", model_files=[Path(f) for f in result.model_files])
+            files = [Path(f) for f in result.model_files]
+            log_cell(result, cfg["settings"], stage=f"cells@{group}", model_files=files)
 
-    if log:
+    if cfg["mlflow"]:
         from fogl.tracking import init_store
 
         init_store()  # once, before the pool: only this process writes to the store
-    with atomic_dir(Path("results/models") / group) as models, atomic_dir(Path("results/cells") / group) as out:
-        results = run_cells(specs, "params.yaml", CORNELL, JACQUARD, workers, on_result, desc=group, models_dir=models, max_model_mb=tracking.get("max_model_mb", float, low=0.0))
-        write_json(out / "cells.json", {"group": group, "cells": [r.summary() | {"history": r.history, "fogl": r.fogl, "models_note": r.models_note} for r in results]})
+    models_root, cells_root = Path("results/models") / group, Path("results/cells") / group
+    with atomic_dir(models_root) as models, atomic_dir(cells_root) as out:
+        job = PoolJob("params.yaml", str(CORNELL), str(JACQUARD), models_dir=str(models), max_model_mb=cfg["max_model_mb"])
+        results = run_cells(groups[group], job, cfg["workers"], on_result, desc=group)
+        records = [r.summary() | {"history": r.history, "fogl": r.fogl, "models_note": r.models_note} for r in results]
+        write_json(out / "cells.json", {"group": group, "cells": records})
     total = sum(r.seconds for r in results)
-    print(f"cells@{group}: {len(results)} cells, {total:.0f} s of compute; " + ", ".join(f"{r.spec.method}{'/' + r.spec.variant if r.spec.variant != 'none' else ''} {r.accuracy:.1f}%" for r in results))
+    accuracies = ", ".join(
+        f"{r.spec.method}{'/' + r.spec.variant if r.spec.variant != 'none' else ''} {r.accuracy:.1f}%" for r in results
+    )
+    print(f"cells@{group}: {len(results)} cells, {total:.0f} s of compute; {accuracies}")
 
 
 if __name__ == "__main__":

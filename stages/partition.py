@@ -6,20 +6,24 @@ Reads: seed, r, partition.*   Writes: data/shards/shards.json, data/shards/stats
 import csv
 from pathlib import Path
 
-from fogl.config import Params, PartitionConfig
+from fogl.cli import run
+from fogl.config import Params, PartitionConfig, non_iid_ratio
 from fogl.data.partition import make_partition, shard_statistics
 from fogl.data.prepared import load_prepared
 from fogl.io import atomic_dir, write_json
-from fogl.stage import run
 
 PREPARED = Path("data/prepared/cornell")
 OUT = Path("data/shards")
 
 
+def read_params(p: Params) -> tuple[PartitionConfig, float]:
+    return PartitionConfig.from_params(p), non_iid_ratio(p)
+
+
 def main() -> None:
-    cfg = PartitionConfig.from_params(Params.load())
+    cfg, r = read_params(Params.load())
     categories = load_prepared(PREPARED).categories
-    partition = make_partition(categories, cfg.n_robots, cfg.robot_categories, cfg.r, cfg.test_fraction, cfg.val_fraction, cfg.seed)
+    partition = make_partition(categories, cfg.n_robots, cfg.robot_categories, r, cfg.test_fraction, cfg.val_fraction, cfg.seed)
     stats = shard_statistics(partition, categories)
     with atomic_dir(OUT) as tmp:
         write_json(tmp / "shards.json", partition)
@@ -29,7 +33,7 @@ def main() -> None:
             writer.writerows(stats)
     sizes = [s["n_train"] + s["n_validation"] for s in stats]
     share = sum(s["dominant_share"] for s in stats) / len(stats)
-    print(f"partition: r={cfg.r}, {len(stats)} robots holding {min(sizes)}-{max(sizes)} images (mean dominant share {share:.2f}), test {len(partition['test'])}, auxiliary {len(partition['auxiliary'])}")
+    print(f"partition: r={r}, {len(stats)} robots holding {min(sizes)}-{max(sizes)} images (mean dominant share {share:.2f}), test {len(partition['test'])}, auxiliary {len(partition['auxiliary'])}")
 
 
 if __name__ == "__main__":

@@ -11,13 +11,13 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from fogl.cli import progress, run
 from fogl.config import DataConfig, Params, PrepareConfig
 from fogl.data.categories import TABLE_I, display_name, table_i_markdown
 from fogl.data.prepare import prepare_cornell_folder, prepare_jacquard_folder
 from fogl.data.prepared import write_prepared
 from fogl.io import atomic_dir, atomic_file
-from fogl.stage import progress, run
-from fogl.viz import contact_sheet, draw_rectangles
+from fogl.reporting.overlays import contact_sheet, draw_rectangles
 
 CORNELL_OUT = Path("data/prepared/cornell")
 JACQUARD_OUT = Path("data/prepared/jacquard")
@@ -44,9 +44,12 @@ def prepared_sheet(prepared: dict, out: Path) -> None:
         f.write(cv2.imencode(".png", cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR))[1].tobytes())
 
 
+def read_params(p: Params) -> tuple[DataConfig, PrepareConfig]:
+    return DataConfig.from_params(p), PrepareConfig.from_params(p)
+
+
 def main() -> None:
-    params = Params.load()
-    data, cfg = DataConfig.from_params(params), PrepareConfig.from_params(params)
+    data, cfg = read_params(Params.load())
     cornell = prepare_cornell_folder(data.cornell_dir, cfg.cornell_crop_px, cfg.size_px, data.category_map, progress("prepare cornell", "img"))
     jacquard = prepare_jacquard_folder(data.jacquard_dir, cfg.jacquard_crop_px, cfg.size_px, data.jacquard_depth, progress("prepare jacquard", "img"))
     for out, prepared, source, crop in ((CORNELL_OUT, cornell, data.cornell_dir, cfg.cornell_crop_px), (JACQUARD_OUT, jacquard, data.jacquard_dir, cfg.jacquard_crop_px)):

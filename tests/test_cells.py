@@ -4,8 +4,8 @@ from pathlib import Path
 
 import pytest
 
-from fogl.cells import CellSpec, run_cell
-from fogl.sweep import settings_from
+from fogl.experiments import CellSpec, Datasets, run_cell
+from fogl.experiments.settings import Settings
 
 from .tiny import tiny_prepared
 
@@ -27,7 +27,8 @@ TINY = {
 
 @pytest.fixture(scope="module")
 def world():
-    return settings_from(PARAMS, TINY), tiny_prepared()
+    prepared = tiny_prepared()
+    return Settings.load(PARAMS, TINY), Datasets(prepared, prepared)
 
 
 @pytest.mark.parametrize(
@@ -44,8 +45,8 @@ def world():
     ids=lambda s: s.label,
 )
 def test_every_kind_of_cell_runs(world, spec):
-    settings, prepared = world
-    res = run_cell(spec, settings, prepared, prepared)
+    settings, data = world
+    res = run_cell(spec, settings, data)
     assert 0 <= res.accuracy <= 100 and len(res.history) == 3
     assert res.history[-1]["accuracy"] == res.accuracy
     summary = res.summary()
@@ -55,22 +56,22 @@ def test_every_kind_of_cell_runs(world, spec):
 
 
 def test_cells_are_deterministic(world):
-    settings, prepared = world
-    a = run_cell(CellSpec("fedavg", 1.0, "fogl"), settings, prepared, None)
-    b = run_cell(CellSpec("fedavg", 1.0, "fogl"), settings, prepared, None)
+    settings, data = world
+    a = run_cell(CellSpec("fedavg", 1.0, "fogl"), settings, Datasets(data.cornell))
+    b = run_cell(CellSpec("fedavg", 1.0, "fogl"), settings, Datasets(data.cornell))
     assert a.history == b.history and a.fogl["step1"] == b.fogl["step1"]
 
 
 def test_results_do_not_depend_on_what_the_process_ran_before(world):
     # sweep workers take cells in any order (longest first), and cache the pretrained start
-    from fogl import cells
+    from fogl.experiments import run
 
-    settings, prepared = world
+    settings, data = world
     pretrained = CellSpec("fedavg", 0.0, scenario="cornell", init="cornell")
-    cells._PRETRAINED.clear()
-    first = run_cell(pretrained, settings, prepared, prepared)
-    run_cell(CellSpec("fednova", 1.0, "fogl"), settings, prepared, prepared)
-    again = run_cell(pretrained, settings, prepared, prepared)
+    run._PRETRAINED.clear()
+    first = run_cell(pretrained, settings, data)
+    run_cell(CellSpec("fednova", 1.0, "fogl"), settings, data)
+    again = run_cell(pretrained, settings, data)
     assert first.history == again.history and first.accuracy == again.accuracy
 
 
@@ -92,7 +93,8 @@ def test_bad_specs(kwargs, message):
 def test_bad_overrides_fail_before_the_pool_starts(tmp_path):
     # a pool whose initializer raises would respawn its workers forever instead
     from fogl.errors import ConfigError
-    from fogl.sweep import run_cells
+    from fogl.experiments.pool import PoolJob, run_cells
 
     with pytest.raises(ConfigError, match="train.batch_size"):
-        run_cells([CellSpec("fedavg", 1.0)] * 2, PARAMS, tmp_path, None, workers=2, overrides={"train.batch_size": 1})
+        job = PoolJob(str(PARAMS), str(tmp_path), overrides=(("train.batch_size", 1),))
+        run_cells([CellSpec("fedavg", 1.0)] * 2, job, workers=2)

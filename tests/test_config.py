@@ -1,6 +1,6 @@
 import pytest
 
-from fogl.config import Params, PartitionConfig, PrepareConfig
+from fogl.config import Params, PartitionConfig, PrepareConfig, non_iid_ratio
 from fogl.errors import ConfigError
 
 BASE = {"seed": 0, "r": 0.5, "partition": {"n_robots": 20, "test_fraction": 0.2, "val_fraction": 0.1}, "prepare": {"size_px": 32, "cornell_crop_px": 240, "jacquard_crop_px": 512}}
@@ -19,7 +19,7 @@ def with_value(path, value):
 
 def test_valid_params():
     cfg = PartitionConfig.from_params(Params(BASE))
-    assert cfg.r == 0.5 and cfg.n_robots == 20 and len(cfg.robot_categories) == 20
+    assert cfg.n_robots == 20 and len(cfg.robot_categories) == 20
 
 
 @pytest.mark.parametrize(
@@ -36,7 +36,8 @@ def test_valid_params():
 )
 def test_bad_values_name_the_key(path, value, message):
     with pytest.raises(ConfigError, match=message):
-        PartitionConfig.from_params(with_value(path, value))
+        p = with_value(path, value)
+        PartitionConfig.from_params(p), non_iid_ratio(p)
 
 
 def test_missing_key_and_section():
@@ -61,7 +62,7 @@ def test_repository_params_are_valid():
     from fogl.config import DataConfig, GenerateConfig
 
     p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
-    from fogl.config import Settings
+    from fogl.experiments.settings import Settings
 
     for cfg in (DataConfig, GenerateConfig, PrepareConfig, PartitionConfig, Settings):
         cfg.from_params(p)
@@ -70,7 +71,7 @@ def test_repository_params_are_valid():
 def test_step1_cap_must_leave_room_for_step2():
     from pathlib import Path
 
-    from fogl.config import Settings
+    from fogl.experiments.settings import Settings
 
     p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
     p.data["fogl"]["step1_max_rounds"] = p.data["train"]["rounds"]
@@ -85,7 +86,7 @@ def test_step1_cap_must_leave_room_for_step2():
 def test_training_precision_is_checked_and_reaches_both_budgets():
     from pathlib import Path
 
-    from fogl.config import Settings
+    from fogl.experiments.settings import Settings
 
     p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
     p.data["train"]["precision"] = "float16"
@@ -94,5 +95,6 @@ def test_training_precision_is_checked_and_reaches_both_budgets():
     p.data["train"]["precision"] = "bfloat16"
     s = Settings.from_params(p)
     assert s.train.precision == s.regressor_train.precision == "bfloat16"
-    del p.data["train"]["precision"]  # parameter files from before the option: float32
-    assert Settings.from_params(p).train.precision == "float32"
+    del p.data["train"]["precision"]  # params.yaml holds every default: a missing key is named
+    with pytest.raises(ConfigError, match="missing key train.precision"):
+        Settings.from_params(p)

@@ -2,8 +2,8 @@ import os
 
 import pytest
 
-from fogl.io import atomic_dir, atomic_file, read_json, write_json
 from fogl.errors import DataError
+from fogl.io import atomic_dir, atomic_file, read_json, write_json
 
 
 def test_atomic_dir_replaces_only_on_success(tmp_path):

@@ -7,7 +7,7 @@ import subprocess
 
 import pytest
 
-from fogl.tables import TABLES
+from fogl.experiments.paper import TABLES
 from fogl.tracking import rest, served_store
 
 from .e2e import make_repo_copy, run, stage_env

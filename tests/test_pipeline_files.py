@@ -1,10 +1,13 @@
 """dvc.yaml agrees with the library and params.yaml (cheap checks, no DVC run)."""
 
+import ast
+import re
 from pathlib import Path
 
+import pytest
 import yaml
 
-from fogl.tables import sweep_groups
+from fogl.experiments.paper import sweep_groups
 
 ROOT = Path(__file__).resolve().parents[1]
 DVC = yaml.safe_load((ROOT / "dvc.yaml").read_text())
@@ -43,3 +46,124 @@ def test_focus_path_does_not_feed_the_tables():
         stage = DVC["stages"][name].get("do", DVC["stages"][name])
         assert "r" not in stage.get("params", []) and "algorithm" not in stage.get("params", [])
         assert "data/shards" not in stage.get("deps", [])
+
+
+# ------------------------------------------------------------------ deps and params that cannot drift
+
+
+def _module_file(name: str) -> Path | None:
+    base = ROOT.joinpath(*name.split("."))
+    for f in (base / "__init__.py", base.with_suffix(".py")):
+        if f.is_file():
+            return f
+    return None
+
+
+def _imported_names(path: Path) -> list[str]:
+    """Every module an ``import`` statement of ``path`` names, at any depth of the file (a
+    function-level import runs when the stage calls that function, so it counts)."""
+    package = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+    if path.name != "__init__.py":
+        package = package.rpartition(".")[0]
+    else:
+        package = package[: -len(".__init__")]
+    names = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            module = node.module or ""
+            if node.level:
+                parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(parts + ([module] if module else []))
+            names += [module] + [f"{module}.{a.name}" for a in node.names]
+    return names
+
+
+def import_closure(script: str) -> set[str]:
+    """The files of ``fogl/`` a stage script runs: its imports, theirs, and every package
+    ``__init__`` on the way; plus the data files those modules open beside themselves."""
+    seen: set[Path] = set()
+    todo = [ROOT / script]
+    while todo:
+        for name in _imported_names(todo.pop()):
+            parts = name.split(".")
+            if parts[0] != "fogl":
+                continue
+            for k in range(1, len(parts) + 1):
+                f = _module_file(".".join(parts[:k]))
+                if f is not None and f not in seen:
+                    seen.add(f)
+                    todo.append(f)
+    files = {str(f.relative_to(ROOT)) for f in seen}
+    for f in seen:  # package data: Path(__file__).with_name("table.csv")
+        for data in re.findall(r'with_name\("([^"]+)"\)', f.read_text()):
+            files.add(str((f.parent / data).relative_to(ROOT)))
+    return files
+
+
+def _stages():
+    for name, stage in DVC["stages"].items():
+        yield name, stage.get("do", stage)
+
+
+def _script(stage: dict) -> str:
+    return stage["cmd"].split()[1]
+
+
+def deps_drift(stage: dict) -> list[str]:
+    """What is wrong with a stage's ``fogl/`` deps: a file it runs that no dep covers, or a dep
+    (file or folder) that holds a module it does not run."""
+    closure = import_closure(_script(stage))
+    deps = [d.rstrip("/") for d in stage.get("deps", []) if d.startswith("fogl/")]
+    problems = [f"{f} is run but not a dep" for f in sorted(closure) if not any(f == d or f.startswith(d + "/") for d in deps)]
+    for d in deps:
+        path = ROOT / d
+        modules = [str(p.relative_to(ROOT)) for p in path.rglob("*.py")] if path.is_dir() else [d]
+        extra = [m for m in modules if m not in closure]
+        if extra:
+            problems.append(f"dep {d} holds {extra}, which the stage does not run")
+    return problems
+
+
+def params_read(stage: dict) -> set[str]:
+    """The dotted params.yaml keys a stage script's ``read_params`` reads."""
+    import importlib.util
+
+    from fogl.config import Params
+
+    spec = importlib.util.spec_from_file_location(f"stage_{Path(_script(stage)).stem}", ROOT / _script(stage))
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    p = Params.load(ROOT / "params.yaml")
+    module.read_params(p)
+    return p.reads
+
+
+def params_drift(stage: dict) -> list[str]:
+    listed = [str(k) for k in stage.get("params", [])]
+    reads = params_read(stage)
+    covered = lambda key, entry: key == entry or key.startswith(entry + ".")  # noqa: E731
+    problems = [f"reads {k} but does not list it" for k in sorted(reads) if not any(covered(k, e) for e in listed)]
+    problems += [f"lists {e} but reads nothing under it" for e in listed if not any(covered(k, e) for k in reads)]
+    return problems
+
+
+@pytest.mark.parametrize("name", list(DVC["stages"]))
+def test_stage_deps_are_what_the_stage_runs(name):
+    assert deps_drift(dict(_stages())[name]) == []
+
+
+@pytest.mark.parametrize("name", list(DVC["stages"]))
+def test_stage_params_are_what_the_stage_reads(name):
+    assert params_drift(dict(_stages())[name]) == []
+
+
+def test_the_drift_checks_fail_when_a_dep_or_a_param_is_dropped():
+    stage = dict(_stages())["cells"]
+    dropped = dict(stage, deps=[d for d in stage["deps"] if d != "fogl/experiments/run.py"])
+    assert "fogl/experiments/run.py is run but not a dep" in deps_drift(dropped)
+    assert any("holds" in p for p in deps_drift(dict(stage, deps=stage["deps"] + ["fogl/data"])))
+    dropped = dict(stage, params=[p for p in stage["params"] if p != "regressors"])
+    assert any(p.startswith("reads regressors.") for p in params_drift(dropped))
+    assert "lists r but reads nothing under it" in params_drift(dict(stage, params=stage["params"] + ["r"]))

@@ -2,8 +2,9 @@
 
 import pytest
 
-from fogl.claims import check_claims
-from fogl.tables import TABLES, cell_for, load_paper, render_csv_rows, sweep_groups, table_values
+from fogl.experiments.paper import TABLES, cell_for, sweep_groups
+from fogl.reporting.claims import check_claims
+from fogl.reporting.tables import load_paper, render_csv_rows, table_values
 
 
 def test_230_unique_cells_in_one_group_per_table():
@@ -52,7 +53,7 @@ def test_claim_checks_reproduce_the_papers_own_figures():
 
 
 def test_longest_cells_are_scheduled_first():
-    from fogl.sweep import longest_first, relative_cost
+    from fogl.experiments.pool import longest_first, relative_cost
 
     specs = sweep_groups()["table6"]
     order = longest_first(specs)

@@ -8,8 +8,36 @@ from tools.readme_results import render
 def test_include_blocks_take_the_file_without_its_heading(tmp_path):
     (tmp_path / "t.md").write_text("# Table II\n\n| a |\n|---|\n| 1.00 |\n## Part\n")
     readme = "intro\n<!-- include: t.md -->\nstale\n<!-- /include -->\nafter\n"
-    assert render(readme, tmp_path) == "intro\n<!-- include: t.md -->\n| a |\n|---|\n| 1.00 |\n#### Part\n<!-- /include -->\nafter\n"
+    assert (
+        render(readme, tmp_path)
+        == "intro\n<!-- include: t.md -->\n| a |\n|---|\n| 1.00 |\n#### Part\n<!-- /include -->\nafter\n"
+    )
     assert render(render(readme, tmp_path), tmp_path) == render(readme, tmp_path)
+
+
+def test_include_links_resolve_from_the_including_document(tmp_path):
+    (tmp_path / "reports").mkdir()
+    (tmp_path / "reports" / "b.md").write_text(
+        "# B\n\n![plot](figures/p.png) [web](https://x.org/a.png) [here](#b)\n"
+    )
+    doc = "<!-- include: reports/b.md -->\n<!-- /include -->\n"
+    assert "](reports/figures/p.png)" in render(doc, tmp_path)
+    rendered = render(doc, tmp_path, at="docs")
+    assert "![plot](../reports/figures/p.png) [web](https://x.org/a.png) [here](#b)" in rendered
+    assert render(rendered, tmp_path, at="docs") == rendered
+
+
+def test_every_document_is_refreshed(tmp_path):
+    from tools.readme_results import documents
+
+    (tmp_path / "docs").mkdir()
+    for name in ("README.md", "docs/b.md", "docs/a.md", "docs/notes.txt"):
+        (tmp_path / name).write_text("x\n")
+    assert [p.relative_to(tmp_path).as_posix() for p in documents(tmp_path)] == [
+        "README.md",
+        "docs/a.md",
+        "docs/b.md",
+    ]
 
 
 def test_a_missing_include_names_the_file(tmp_path):
@@ -37,7 +65,12 @@ def test_table_comparison_known_answer():
     after = accuracy_cells("algorithm,IID,r=1.0\nOracle,88.00,-\nFedAvg,47.00,49.00\n")
     assert before == {("Oracle", "IID"): 90.0, ("FedAvg", "IID"): 40.0, ("FedAvg", "r=1.0"): 50.0}
     c = compare(before, after, tolerance=5.0)
-    assert c["cells"] == 3 and c["within"] == 2 and c["worst"] == ("FedAvg", "IID") and c["worst_diff"] == 7.0
+    assert (
+        c["cells"] == 3
+        and c["within"] == 2
+        and c["worst"] == ("FedAvg", "IID")
+        and c["worst_diff"] == 7.0
+    )
     assert c["mean_abs"] == pytest.approx(10 / 3) and c["mean"] == pytest.approx(4 / 3)
     assert difference_error(100) == pytest.approx(100 * (0.5 / 100) ** 0.5)
     with pytest.raises(SystemExit, match="different cells"):

@@ -2,20 +2,47 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+from pathlib import Path
+
 import numpy as np
 
-from fogl.data.augment import AugmentConfig
 from fogl.data.categories import ROBOT_CATEGORIES
-from fogl.data.partition import make_partition
 from fogl.data.prepared import PreparedDataset, pad_rectangles
-from fogl.experiment import build_environment, initial_state
-from fogl.federated.server import DistillConfig
+from fogl.experiments import CellSpec, Datasets, build_run
+from fogl.experiments.settings import Settings
 from fogl.federated.training import TrainConfig
 from fogl.grasp import grasps_to_rectangles
+from fogl.method.fogl import FoglConfig
 from fogl.models import ModelConfig
 
+PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
+DEFAULTS = Settings.load(PARAMS)
 SIZE = 16
 CATEGORIES = list(ROBOT_CATEGORIES[:4]) + ["home_others"]
+# the tiny world: 16 px, 4 robots, narrow models, gentle augmentation, a constant learning rate
+TINY = {
+    "prepare.size_px": SIZE,
+    "model.channel_size": 4,
+    "model.resnet50_input_px": SIZE,
+    "model.alexnet_hidden": 64,
+    "partition.n_robots": 4,
+    "partition.test_fraction": 0.25,
+    "partition.val_fraction": 0.2,
+    "train.batch_size": 4,
+    "train.lr": 0.01,
+    "train.lr_decay": 1.0,
+    "train.weight_decay": 0.0,
+    "train.augment.rotation_deg": 30,
+    "train.augment.zoom_min": 0.95,
+    "train.augment.zoom_max": 1.05,
+    "train.augment.shift_px": 1,
+    "regressors.batch_size": 4,
+    "distill.batch_size": 4,
+    "distill.lr": 1e-3,
+    "distill.gt_weight": 1.0,
+    "server.aux_copies": 2,
+}
 
 
 def tiny_prepared(per_category: int = 8, seed: int = 0) -> PreparedDataset:
@@ -30,10 +57,40 @@ def tiny_prepared(per_category: int = 8, seed: int = 0) -> PreparedDataset:
     return PreparedDataset(rgb, depth, pad_rectangles(rects), index, {})
 
 
+def tiny_settings(**overrides) -> Settings:
+    """The repository's params.yaml (the one source of defaults) shrunk to the tiny world, with
+    ``overrides`` (dotted key -> value) on top."""
+    return Settings.load(PARAMS, {**TINY, **overrides})
+
+
 def tiny_env(model="grconvnet", r=1.0, optimizer="sgd", momentum=0.9, epochs=1, scenario="none", seed=0, distill_steps=2, precision="float32"):
+    """(environment, start model) of a tiny run, built like every run (build_run)."""
+    settings = tiny_settings(
+        **{
+            "seed": seed,
+            "train.optimizer": optimizer,
+            "train.momentum": momentum,
+            "train.local_epochs": epochs,
+            "train.precision": precision,
+            "regressors.local_epochs": epochs,
+            "distill.steps": distill_steps,
+        }
+    )
     prepared = tiny_prepared()
-    part = make_partition(prepared.categories, 4, ROBOT_CATEGORIES, r, 0.25, 0.2, seed)
-    tc = TrainConfig(epochs, 4, optimizer, 0.01, momentum, 0.0, AugmentConfig(30, 0.95, 1.05, 1), precision=precision)
-    mc = ModelConfig(model, SIZE, channel_size=4, resnet50_input_px=SIZE, alexnet_hidden=64)
-    env = build_environment(prepared, part, mc, tc, seed, scenario=scenario, jacquard=prepared, distill_cfg=DistillConfig(distill_steps, 4, 1e-3, 1.0), aux_copies=2)
-    return env, initial_state(mc, seed)
+    run = build_run(CellSpec("fedavg", r, scenario=scenario, backbone=model), settings, Datasets(prepared, prepared))
+    return run.env, run.start
+
+
+def model_config(name: str, image_size: int, **fields) -> ModelConfig:
+    """params.yaml's model section for backbone ``name`` at ``image_size`` px, ``fields`` changed."""
+    return replace(DEFAULTS.model, name=name, image_size=image_size, **fields)
+
+
+def train_config(**fields) -> TrainConfig:
+    """params.yaml's training settings with ``fields`` changed."""
+    return replace(DEFAULTS.train, **fields)
+
+
+def fogl_config(**fields) -> FoglConfig:
+    """params.yaml's FOGL settings with ``fields`` changed."""
+    return replace(DEFAULTS.fogl, **fields)

@@ -16,10 +16,11 @@ import argparse
 import csv
 import io
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
+
+from fogl.reporting.measurement import difference_error, test_set_size
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "precision.md"
@@ -35,22 +36,6 @@ def accuracy_cells(text: str) -> dict[tuple[str, str], float]:
     """{(algorithm, column): accuracy} of a table CSV, "-" cells left out."""
     rows = list(csv.DictReader(io.StringIO(text)))
     return {(row["algorithm"], col): float(v) for row in rows for col, v in row.items() if col != "algorithm" and v != "-"}
-
-
-def test_set_size() -> int:
-    """Test images of the partition stage's split (data/shards/shards.json)."""
-    return len(json.loads((ROOT / "data" / "shards" / "shards.json").read_text())["test"])
-
-
-def binomial_error(n_test: int) -> float:
-    """Binomial standard error (points) of one accuracy near 50% on ``n_test`` images."""
-    return 100.0 * math.sqrt(0.25 / n_test)
-
-
-def difference_error(n_test: int) -> float:
-    """Standard error (points) of the difference of two such accuracies: the scale on which a
-    changed training trajectory moves a cell."""
-    return math.sqrt(2) * binomial_error(n_test)
 
 
 def row_kind(algorithm: str) -> str:
@@ -82,7 +67,7 @@ def main() -> None:
     ap.add_argument("--after", default=None, help="git revision of the later tables (default: the working tree)")
     ap.add_argument("--label", default="", help="what changed between the two (for the report)")
     args = ap.parse_args()
-    n_test = test_set_size()
+    n_test = test_set_size(ROOT)
     tol = difference_error(n_test)
     lines = [
         f"# Tables before and after: {args.label or args.before}",

@@ -10,16 +10,14 @@ same code the table stages run), in compute.workers processes.
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from fogl.config import Params
+from fogl.experiments import CellSpec
+from fogl.experiments.pool import PoolJob, run_cells
+from fogl.reporting.measurement import binomial_error, test_set_size
 
-from fogl.cells import CellSpec  # noqa: E402
-from fogl.config import Params  # noqa: E402
-from fogl.sweep import run_cells  # noqa: E402
-from tools.precision_check import binomial_error, test_set_size  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 OUT = ROOT / "reports" / "scale_check.md"
 SETTINGS = {
@@ -42,9 +40,10 @@ def main() -> None:
     workers = Params.load(ROOT / "params.yaml").section("compute").get("workers", int, low=1)
     rows = []
     for name, overrides in SETTINGS.items():
-        results = run_cells(CELLS, ROOT / "params.yaml", ROOT / "data/prepared/cornell", None, workers, overrides=overrides, desc=name)
+        job = PoolJob(str(ROOT / "params.yaml"), str(ROOT / "data/prepared/cornell"), overrides=tuple(overrides.items()))
+        results = run_cells(CELLS, job, workers, desc=name)
         rows.append((name, [r.accuracy for r in results], sum(r.seconds for r in results)))
-    n_test = test_set_size()
+    n_test = test_set_size(ROOT)
     lines = [
         "# Training settings of equal compute (and one larger budget): Oracle and FedAvg",
         "",

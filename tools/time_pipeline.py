@@ -15,7 +15,7 @@ import re
 import subprocess
 import sys
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -44,7 +44,7 @@ def timed(cmd: list[str]) -> tuple[int, float, list[tuple[str, float]]]:
 
 
 def report(cmd: list[str], rc: int, total: float, stages: list[tuple[str, float]]) -> str:
-    when = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
         f"`{' '.join(cmd)}` — **{total / 60:.1f} min** wall ({total:.0f} s), exit status {rc}, {when}, {os.cpu_count()} CPU cores, Python {platform.python_version()}.",
         "",

@@ -1,28 +1,26 @@
-"""The synthetic benchmark's cross-category transfer matrix (DESIGN: "a model trained on one
-category transfers imperfectly to others, while one model trained on all categories does well"),
+"""The synthetic benchmark's cross-category transfer matrix (a model trained on one category
+should transfer imperfectly to others, while one model trained on all categories does well),
 written to reports/transfer.md and reports/figures/transfer_matrix.png.
 
     python tools/transfer_check.py
 
 Each r = 1.0 robot (one category) trains alone from the seeded start for the cells' whole budget
 (train.rounds x train.local_epochs epochs in one run of local_train, at the first round's
-learning rate), and is scored on every category's test images (fogl.transfer.transfer_matrix).
+learning rate), and is scored on every category's test images (fogl.experiments.transfer.transfer_matrix).
 """
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
+from fogl.experiments import CellSpec, Datasets, build_run
+from fogl.experiments.settings import Settings
+from fogl.experiments.transfer import transfer_matrix
+from fogl.reporting.figures import save_figure
 
-from benchmarks.run import setup  # noqa: E402
-from fogl.experiment import initial_state  # noqa: E402
-from fogl.plots import _save  # noqa: E402
-from fogl.transfer import transfer_matrix  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
 
 OUT = ROOT / "reports" / "transfer.md"
 FIG = ROOT / "reports" / "figures" / "transfer_matrix.png"
@@ -46,16 +44,19 @@ def plot(matrix: np.ndarray, names: list[str], path: Path, title: str) -> None:
     ax.set_ylabel("model trained on category alone")
     ax.set_title(title, fontsize=9)
     fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def main() -> None:
     from tqdm import tqdm
 
-    settings, cornell, _, env = setup(1.0, backbone="grconvnet")
-    categories = [cornell.index[int(row)]["category"] for row in env.test.rows]
+    data = Datasets.load(ROOT / "data/prepared/cornell")
+    run = build_run(CellSpec("fedavg", 1.0), Settings.load(ROOT / "params.yaml"), data)
+    settings, env = run.settings, run.env
+    categories = [data.cornell.index[int(row)]["category"] for row in env.test.rows]
     epochs = settings.rounds * settings.train.epochs
-    matrix, names = transfer_matrix(env.model, env.robots, initial_state(settings.model, settings.seed), env.test, categories, epochs, progress=lambda xs: tqdm(xs, desc="transfer", unit="robot"))
+    bar = lambda xs: tqdm(xs, desc="transfer", unit="robot")  # noqa: E731
+    matrix, names = transfer_matrix(env.model, env.robots, run.start, env.test, categories, epochs, progress=bar)
     diag, off = summary(matrix)
     per_test = [sum(c == n for c in categories) for n in names]
     plot(matrix, names, FIG, f"Lone category models ({epochs} epochs) on each category's test images")

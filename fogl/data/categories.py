@@ -98,10 +98,6 @@ def recategorise(object_names: dict[int, str], mapping: dict[str, ObjectCategory
     return {image_id: mapping[name] for image_id, name in object_names.items()}
 
 
-def category_counts(categories: dict[int, ObjectCategory]) -> Counter:
-    return Counter(c.category for c in categories.values())
-
-
 def table_i_markdown(counts: Counter) -> str:
     """Table I layout with our counts beside the paper's (a mismatch is marked)."""
     lines = ["| large category | small category (ours / paper) |", "|---|---|"]

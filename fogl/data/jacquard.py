@@ -23,7 +23,15 @@ import numpy as np
 
 from ..errors import DataError
 from ..grasp import grasps_to_rectangles
-from .images import inpaint_missing_depth, read_depth_tiff, read_gray, read_rgb, write_depth_tiff, write_gray, write_rgb
+from .images import (
+    inpaint_missing_depth,
+    read_depth_tiff,
+    read_gray,
+    read_rgb,
+    write_depth_tiff,
+    write_gray,
+    write_rgb,
+)
 
 DEPTH_KINDS = ("perfect", "stereo")
 

@@ -1,4 +1,4 @@
-"""Splits and non-IID shards (pure index functions; DESIGN §3).
+"""Splits and non-IID shards (pure index functions).
 
 Given the category of every prepared Cornell image:
 
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

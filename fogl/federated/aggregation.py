@@ -6,7 +6,7 @@ BatchNorm running statistics are aggregated like weights (sample-weighted mean);
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import torch

@@ -15,7 +15,7 @@ It applies to GR-ConvNet without dropout and robots holding at least one batch o
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import torch

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import torch
@@ -22,24 +22,19 @@ class GraspData:
     rows: np.ndarray
 
     @classmethod
-    def from_prepared(cls, prepared: PreparedDataset, rows: Sequence[int] | None = None) -> "GraspData":
+    def from_prepared(cls, prepared: PreparedDataset, rows: Sequence[int] | None = None) -> GraspData:
         rows = np.arange(len(prepared)) if rows is None else np.asarray(rows, dtype=np.int64)
         return cls(network_input(prepared.rgb[rows], prepared.depth[rows]), prepared.rectangles[rows], rows)
 
     def __len__(self) -> int:
         return len(self.inputs)
 
-    def subset(self, idx: Sequence[int]) -> "GraspData":
+    def subset(self, idx: Sequence[int]) -> GraspData:
         idx = np.asarray(idx, dtype=np.int64)
         return GraspData(self.inputs[torch.from_numpy(idx)], self.rectangles[idx], self.rows[idx])
 
-    def rows_subset(self, rows: Sequence[int]) -> "GraspData":
-        """The subset holding the given prepared-dataset rows (in that order)."""
-        position = {int(r): i for i, r in enumerate(self.rows)}
-        return self.subset([position[int(r)] for r in rows])
-
     @staticmethod
-    def concat(parts: Sequence["GraspData"]) -> "GraspData":
+    def concat(parts: Sequence[GraspData]) -> GraspData:
         g = max(p.rectangles.shape[1] for p in parts)
         rects = [np.pad(p.rectangles, ((0, 0), (0, g - p.rectangles.shape[1]), (0, 0), (0, 0)), constant_values=np.nan) for p in parts]
         return GraspData(torch.cat([p.inputs for p in parts]), np.concatenate(rects), np.concatenate([p.rows for p in parts]))

@@ -3,7 +3,7 @@ model family, for single models and for output-averaging ensembles."""
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import torch
@@ -39,9 +39,10 @@ def many_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tenso
     from torch.func import functional_call
 
     n = len(states)
-    if not hasattr(model, "_eval_stacks"):
-        model._eval_stacks = {}
-    stack = model._eval_stacks.setdefault(n, model.stacked(n).eval())
+    stacks = model.__dict__.setdefault("_eval_stacks", {})  # n -> stacked network, built once
+    if n not in stacks:
+        stacks[n] = model.stacked(n).eval()
+    stack = stacks[n]
     packed = {k: torch.cat([s[k] for s in states]) for k, v in states[0].items() if v.dim() > 0}
     outs = []
     with torch.inference_mode():

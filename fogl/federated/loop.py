@@ -2,17 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
 
-from ..models import GraspModel
 from .algorithms import Strategy
-from .data import GraspData
 from .cohort import train_robots
+from .environment import Environment, Schedule
 from .evaluation import accuracy
 from .messages import LocalUpdate, State, state_bytes
 from .robot import Robot
-from .server import Server
 
 
 @dataclass
@@ -56,10 +54,9 @@ class RoundHook:
 
 def federated_round(
     strategy: Strategy,
-    model: GraspModel,
+    env: Environment,
     groups: Sequence[Sequence[Robot]],
     states: Sequence[State],
-    server: Server,
     round_idx: int,
     hooks: Sequence[RoundHook] = (),
     cohort: bool = True,
@@ -75,7 +72,8 @@ def federated_round(
         hooks' per-round extras.
     """
     robots = [r for g in groups for r in g]
-    updates = train_robots(model, robots, [s for g, s in zip(groups, states) for _ in g], round_idx, strategy.prox_mu, cohort)
+    starts = [s for g, s in zip(groups, states) for _ in g]
+    updates = train_robots(env.model, robots, starts, round_idx, strategy.prox_mu, cohort)
     mean_loss = sum(u.mean_loss for u in updates) / len(updates)
     new_states, down, up, extra, offset = [], 0, 0, {}, 0
     for group, state in zip(groups, states):
@@ -89,41 +87,36 @@ def federated_round(
             d, u = hook.communication()
             down, up = down + d, up + u
             extra.update(hook.round_extra())
-        new_states.append(strategy.aggregate(state, mine, server, round_idx))
+        new_states.append(strategy.aggregate(state, mine, env.server, round_idx))
     return new_states, mean_loss, down, up, extra
 
 
 def run_rounds(
     strategy: Strategy,
-    model: GraspModel,
-    robots: Sequence[Robot],
-    server: Server,
+    env: Environment,
     start_state: State,
-    rounds: int,
-    test: GraspData,
-    evaluate_every: int = 1,
+    schedule: Schedule,
     hooks: Sequence[RoundHook] = (),
-    round_offset: int = 0,
     progress=None,
     cohort: bool = True,
 ) -> FederationResult:
-    """Run ``rounds`` communication rounds of ``strategy`` over ``robots``.
+    """Run ``schedule.rounds`` communication rounds of ``strategy`` over ``env.robots``.
 
-    Each round is :func:`federated_round`; the global model's test accuracy is recorded every
-    ``evaluate_every`` rounds and at the last round (``0``: never). ``round_offset`` numbers the
-    rounds (and seeds the robots) after an earlier run. ``cohort`` lets the simulator train all
-    robots in one stacked network (same results, see :mod:`fogl.federated.cohort`).
+    Each round is :func:`federated_round`; the global model's test accuracy is recorded where
+    ``schedule`` says. A hook that reports ``finished`` ends the run early (FOGL's Step 1).
+    ``cohort`` lets the simulator train all robots in one stacked network (same results, see
+    :mod:`fogl.federated.cohort`).
     """
     state = start_state
     history: list[RoundRecord] = []
-    steps = range(rounds)
+    steps = range(schedule.rounds)
     for t in progress(steps) if progress else steps:
-        round_idx = round_offset + t
-        (state,), mean_loss, down, up, extra = federated_round(strategy, model, [robots], [state], server, round_idx, hooks, cohort)
-        last = t == rounds - 1 or any(h.finished for h in hooks)
-        evaluate = evaluate_every > 0 and (last or (t + 1) % evaluate_every == 0)
-        acc = accuracy(model, state, test) if evaluate else None
-        history.append(RoundRecord(round_idx, acc, mean_loss, down, up, extra))
-        if any(h.finished for h in hooks):
+        (state,), mean_loss, down, up, extra = federated_round(
+            strategy, env, [env.robots], [state], t, hooks, cohort
+        )
+        stopping = any(h.finished for h in hooks)
+        acc = accuracy(env.model, state, env.test) if schedule.evaluates(t, stopping) else None
+        history.append(RoundRecord(t, acc, mean_loss, down, up, extra))
+        if stopping:
             break
     return FederationResult(state, history)

@@ -40,7 +40,3 @@ class EvaluationReport:
 def state_bytes(state: State) -> int:
     """Bytes needed to send a state dict (tensor payloads)."""
     return sum(t.numel() * t.element_size() for t in state.values())
-
-
-def clone_state(state: State) -> State:
-    return {k: v.detach().clone() for k, v in state.items()}

@@ -3,8 +3,6 @@ validation set. A robot only ever sees global or anonymised models and its own d
 
 from __future__ import annotations
 
-from typing import Sequence
-
 import numpy as np
 
 from ..models import GraspModel
@@ -36,6 +34,3 @@ class Robot:
     def evaluate(self, model: GraspModel, request: EvaluationRequest) -> EvaluationReport:
         """Validation accuracy (percent) of every received model, reported under its token."""
         return EvaluationReport(self.id, {token: accuracy(model, state, self.validation) for token, state in request.models.items()})
-
-    def score(self, model: GraspModel, states: Sequence[State]) -> list[float]:
-        return [accuracy(model, s, self.validation) for s in states]

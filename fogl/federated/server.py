@@ -3,8 +3,8 @@ server's auxiliary set (FedDF, FedDistill)."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import torch

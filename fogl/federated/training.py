@@ -36,8 +36,8 @@ class TrainConfig:
     momentum: float  # SGD momentum (the paper: 0.9)
     weight_decay: float
     augment: AugmentConfig
-    lr_decay: float = 1.0  # learning rate multiplied by this every communication round
-    precision: str = "float32"  # float32 | bfloat16 (see PRECISIONS)
+    lr_decay: float  # learning rate multiplied by this every communication round
+    precision: str  # float32 | bfloat16 (see PRECISIONS)
 
     def lr_at(self, round_idx: int) -> float:
         return self.lr * self.lr_decay**round_idx

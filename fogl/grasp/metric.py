@@ -15,7 +15,7 @@ direction (clockwise or not) and to a common scaling of both rectangles.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

@@ -21,18 +21,24 @@ final model averages the cluster models' raw outputs (optionally weighted by tra
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Sequence
 
 import numpy as np
 
 from ..federated.algorithms import Strategy
 from ..federated.data import GraspData
+from ..federated.environment import Environment, Schedule
 from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, many_outputs
 from ..federated.loop import RoundHook, RoundRecord, federated_round, run_rounds
-from ..federated.messages import EvaluationReport, EvaluationRequest, LocalUpdate, State, state_bytes
+from ..federated.messages import (
+    EvaluationReport,
+    EvaluationRequest,
+    LocalUpdate,
+    State,
+    state_bytes,
+)
 from ..federated.robot import Robot
-from ..federated.server import Server
 from ..models import GraspModel
 from .clustering import canonical_labels, mean_shift_labels
 from .elimination import eliminate
@@ -45,16 +51,18 @@ ENSEMBLE_WEIGHTS = ("uniform", "size")
 
 @dataclass(frozen=True)
 class FoglConfig:
-    light: bool = False  # FOGL-l: no cross-evaluation, auxiliary profile only
-    beta: float = 10.0  # elimination patience (percentage points), eq. (2)
-    gamma: int = 3  # Step 1 ends after the same clustering gamma rounds in a row
-    step1_max_rounds: int = 10
-    bandwidth: float | None = None  # mean-shift bandwidth (percentage points); None = estimate
-    bandwidth_quantile: float = 0.3
-    aux_margin: float = 10.0  # eliminate models this many points below the mean auxiliary accuracy
-    aux_chunks: int = 4  # auxiliary profile: accuracy on this many fixed chunks of the auxiliary set
-    aux_eval_images: int = 0  # score models on this many (fixed, seeded) server images; 0 = all
-    ensemble: str = "uniform"  # uniform | size (weights = cluster training images)
+    """FOGL's knobs (params.yaml section ``fogl``, which holds their defaults)."""
+
+    beta: float  # elimination patience (percentage points), eq. (2)
+    gamma: int  # Step 1 ends after the same clustering gamma rounds in a row
+    step1_max_rounds: int  # cap on Step 1 (must leave rounds for Step 2)
+    bandwidth: float | None  # mean-shift bandwidth (percentage points); None = estimate
+    bandwidth_quantile: float  # quantile of pairwise distances for the estimated bandwidth
+    aux_margin: float  # eliminate models this many points below the mean auxiliary accuracy
+    aux_chunks: int  # auxiliary profile: accuracy on this many fixed chunks of the auxiliary set
+    aux_eval_images: int  # score models on this many (fixed, seeded) server images; 0 = all
+    ensemble: str  # uniform | size (weights = cluster training images)
+    light: bool = False  # FOGL-l: no cross-evaluation, auxiliary profile only (set by the variant)
 
 
 @dataclass
@@ -111,10 +119,11 @@ class StabilityRule:
 class CrossEvaluation(RoundHook):
     """FOGL's Step 1, as a hook of the shared round loop."""
 
-    def __init__(self, cfg: FoglConfig, model: GraspModel, robots: Sequence[Robot], server: Server, aux_eval: GraspData | None, seed: int, batched: bool = True):
+    def __init__(self, cfg: FoglConfig, env: Environment, batched: bool = True):
+        aux_eval = env.server_eval
         if cfg.light and aux_eval is None:
             raise ValueError("FOGL-l needs an auxiliary set on the server")
-        self.cfg, self.model, self.robots, self.server, self.seed = cfg, model, list(robots), server, seed
+        self.cfg, self.model, self.robots, self.seed = cfg, env.model, list(env.robots), env.server.seed
         self.aux_eval = aux_eval
         self.batched = batched
         self.rounds: list[Step1Round] = []
@@ -122,12 +131,14 @@ class CrossEvaluation(RoundHook):
         self._finished = False
         self._comm = (0, 0)
         if aux_eval is not None:
-            order = np.random.default_rng(np.random.SeedSequence([seed, _STREAM_CHUNKS])).permutation(len(aux_eval))
+            seq = np.random.SeedSequence([self.seed, _STREAM_CHUNKS])
+            order = np.random.default_rng(seq).permutation(len(aux_eval))
             if 0 < cfg.aux_eval_images < len(order):
                 order = order[: cfg.aux_eval_images]
             self.aux_eval = aux_eval = aux_eval.subset(np.sort(order))
             order = np.arange(len(aux_eval))
-            self.chunks = [c for c in np.array_split(order, min(cfg.aux_chunks, len(aux_eval))) if len(c)]
+            chunks = np.array_split(order, min(cfg.aux_chunks, len(aux_eval)))
+            self.chunks = [c for c in chunks if len(c)]
 
     # -- robots' side of the exchange, through plain messages ---------------------------------
     def cross_evaluate(self, round_idx: int, updates: Sequence[LocalUpdate]) -> tuple[np.ndarray, list[str]]:
@@ -200,7 +211,7 @@ class CrossEvaluation(RoundHook):
 
     def round_extra(self):
         last = self.rounds[-1]
-        return {"clusters": len({l for l in last.labels if l >= 0}), "eliminated": len(last.eliminated)}
+        return {"clusters": len({k for k in last.labels if k >= 0}), "eliminated": len(last.eliminated)}
 
     @property
     def finished(self) -> bool:
@@ -233,13 +244,16 @@ class FoglResult:
     global_state: State  # the Step-1 global model
 
 
-def run_step1(strategy: Strategy, cfg: FoglConfig, model: GraspModel, robots: Sequence[Robot], server: Server, start_state: State, rounds: int, test: GraspData, aux_eval: GraspData | None = None, evaluate_every: int = 1, progress=None) -> Step1Outcome:
+def run_step1(
+    strategy: Strategy, cfg: FoglConfig, env: Environment, start_state: State, schedule: Schedule, progress=None
+) -> Step1Outcome:
     """Step 1: the base algorithm's rounds with cross-evaluation, elimination and clustering,
-    until the clustering is stable (or the cap, or the budget of ``rounds``)."""
+    until the clustering is stable (or the cap, or the budget of ``schedule.rounds``)."""
     if cfg.ensemble not in ENSEMBLE_WEIGHTS:
         raise ValueError(f"fogl.ensemble must be one of {ENSEMBLE_WEIGHTS}, got {cfg.ensemble!r}")
-    hook = CrossEvaluation(replace(cfg, step1_max_rounds=min(cfg.step1_max_rounds, rounds)), model, robots, server, aux_eval, server.seed)
-    res = run_rounds(strategy, model, robots, server, start_state, rounds, test, evaluate_every, hooks=[hook], progress=progress)
+    capped = replace(cfg, step1_max_rounds=min(cfg.step1_max_rounds, schedule.rounds))
+    hook = CrossEvaluation(capped, env)
+    res = run_rounds(strategy, env, start_state, schedule, hooks=[hook], progress=progress)
     return Step1Outcome(res.state, res.history, hook.rounds)
 
 
@@ -255,44 +269,42 @@ def step2_clusters(robots: Sequence[Robot], labels: Sequence[int]) -> tuple[list
     return [groups[label] for label in sorted(groups)] or [list(robots)], eliminated
 
 
-def run_step2(strategy: Strategy, cfg: FoglConfig, model: GraspModel, robots: Sequence[Robot], server: Server, step1: Step1Outcome, rounds: int, test: GraspData, evaluate_every: int = 1, progress=None) -> tuple[list[State], list[float], list[RoundRecord]]:
+def run_step2(
+    strategy: Strategy, cfg: FoglConfig, env: Environment, step1: Step1Outcome, schedule: Schedule, progress=None
+) -> tuple[list[State], list[float], list[RoundRecord]]:
     """Step 2: each cluster runs the base algorithm from the Step-1 global model for the rest of
-    the budget of ``rounds``, in lockstep; the history records the ensemble's accuracy."""
-    clusters, _ = step2_clusters(robots, step1.labels)
+    the budget of ``schedule.rounds``, in lockstep; the history records the ensemble's accuracy."""
+    clusters, _ = step2_clusters(env.robots, step1.labels)
     states = [step1.state for _ in clusters]
     weights = [float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0 for c in clusters]
-    t1 = len(step1.history)
-    remaining = rounds - t1
+    steps = range(len(step1.history), schedule.rounds)
     history = []
-    steps = range(remaining)
-    for t in progress(steps) if progress and remaining else steps:
-        round_idx = t1 + t
+    for round_idx in progress(steps) if progress and len(steps) else steps:
         # all clusters' robots train side by side; each cluster aggregates on its own
-        states, mean_loss, down, up, _ = federated_round(strategy, model, clusters, states, server, round_idx)
-        evaluate = t == remaining - 1 or (evaluate_every > 0 and (round_idx + 1) % evaluate_every == 0)
-        acc = ensemble_accuracy(model, states, test, weights) if evaluate else None
+        states, mean_loss, down, up, _ = federated_round(strategy, env, clusters, states, round_idx)
+        evaluate = schedule.evaluates(round_idx)
+        acc = ensemble_accuracy(env.model, states, env.test, weights) if evaluate else None
         history.append(RoundRecord(round_idx, acc, mean_loss, down, up, {"clusters": len(clusters)}))
     return states, weights, history
 
 
 def run_fogl(
-    strategy: Strategy,
-    cfg: FoglConfig,
-    model: GraspModel,
-    robots: Sequence[Robot],
-    server: Server,
-    start_state: State,
-    rounds: int,
-    test: GraspData,
-    aux_eval: GraspData | None = None,
-    evaluate_every: int = 1,
-    progress=None,
+    strategy: Strategy, cfg: FoglConfig, env: Environment, start_state: State, schedule: Schedule, progress=None
 ) -> FoglResult:
-    """FOGL-X (or FOGL-X-l with ``cfg.light``) for a budget of ``rounds`` communication rounds."""
-    step1 = run_step1(strategy, cfg, model, robots, server, start_state, rounds, test, aux_eval, evaluate_every, progress)
-    states, weights, history = run_step2(strategy, cfg, model, robots, server, step1, rounds, test, evaluate_every, progress)
-    clusters, eliminated = step2_clusters(robots, step1.labels)
-    return FoglResult(step1.history + history, len(step1.history), step1.rounds, [[r.id for r in c] for c in clusters], eliminated, states, weights, step1.state)
+    """FOGL-X (or FOGL-X-l with ``cfg.light``) for a budget of ``schedule.rounds`` rounds."""
+    step1 = run_step1(strategy, cfg, env, start_state, schedule, progress)
+    states, weights, history = run_step2(strategy, cfg, env, step1, schedule, progress)
+    clusters, eliminated = step2_clusters(env.robots, step1.labels)
+    return FoglResult(
+        step1.history + history,
+        len(step1.history),
+        step1.rounds,
+        [[r.id for r in c] for c in clusters],
+        eliminated,
+        states,
+        weights,
+        step1.state,
+    )
 
 
 def cluster_agreement(clusters: Sequence[Sequence[int]], dominant_categories: Sequence[str]) -> dict:

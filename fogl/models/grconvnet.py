@@ -64,7 +64,7 @@ class GRConvNet(GraspModel):
         # the four 2x2 heads, as one conv with four output channels (same maths, one call)
         self.heads = nn.Conv2d(c * g, 4 * g, kernel_size=2, groups=g)
 
-    def stacked(self, n: int) -> "GRConvNet":
+    def stacked(self, n: int) -> GRConvNet:
         """An empty stack of ``n`` models with this model's configuration (channels-last)."""
         return GRConvNet(self.image_size, self.channel_size, self.dropout_p, quality_sigma_px=self.quality_sigma_px, jaw_ratio=self.jaw_ratio, groups=n).to(memory_format=torch.channels_last)
 

@@ -13,15 +13,18 @@ MODEL_NAMES = ("grconvnet", "alexnet", "resnet50")
 
 @dataclass(frozen=True)
 class ModelConfig:
-    name: str
-    image_size: int
-    channel_size: int = 32  # GR-ConvNet width (32 in the paper)
-    dropout: float = 0.0  # GR-ConvNet dropout before the heads
-    alexnet_input_px: int = 64  # torchvision's AlexNet needs at least 63 px
-    resnet50_input_px: int = 32
-    alexnet_hidden: int = 4096  # width of AlexNet's two hidden fully connected layers (torchvision: 4096)
-    quality_sigma_px: float = 1.0  # Gaussian sigma on the quality map when decoding
-    jaw_ratio: float = 0.5  # decoded jaw size as a fraction of the opening
+    """A backbone and its sizes (params.yaml sections ``prepare.size_px`` and ``model``, which
+    hold the defaults)."""
+
+    name: str  # grconvnet | alexnet | resnet50
+    image_size: int  # working resolution (px)
+    channel_size: int  # GR-ConvNet width (32 in the paper)
+    dropout: float  # GR-ConvNet dropout before the heads
+    alexnet_input_px: int  # torchvision's AlexNet needs at least 63 px
+    resnet50_input_px: int
+    alexnet_hidden: int  # width of AlexNet's two hidden fully connected layers (torchvision: 4096)
+    quality_sigma_px: float  # Gaussian sigma on the quality map when decoding
+    jaw_ratio: float  # decoded jaw size as a fraction of the opening
 
 
 def build_model(cfg: ModelConfig) -> GraspModel:

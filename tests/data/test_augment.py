@@ -3,8 +3,19 @@ import math
 import numpy as np
 import torch
 
-from fogl.data.augment import AugmentConfig, augment_batch, network_input, random_affines, warp_images
-from fogl.grasp import grasps_to_rectangles, rectangles_to_grasps, rotation_matrix, translation_matrix
+from fogl.data.augment import (
+    AugmentConfig,
+    augment_batch,
+    network_input,
+    random_affines,
+    warp_images,
+)
+from fogl.grasp import (
+    grasps_to_rectangles,
+    rectangles_to_grasps,
+    rotation_matrix,
+    translation_matrix,
+)
 
 S = 32
 CFG = AugmentConfig(rotation_deg=180, zoom_min=0.9, zoom_max=1.2, shift_px=3)
@@ -44,7 +55,6 @@ def test_image_and_rectangles_move_together():
 
 
 def test_augment_batch_is_seeded_and_consistent():
-    rng = np.random.default_rng(0)
     inputs = torch.cat([blob(16, 16), blob(12, 18), blob(20, 14), blob(16, 11)], dim=1).repeat(3, 1, 1, 1)
     rect = grasps_to_rectangles([16, 16, 0.3, 8, 4])
     rects = np.tile(rect, (3, 2, 1, 1)).astype(np.float32)

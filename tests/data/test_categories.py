@@ -3,7 +3,14 @@ from collections import Counter
 
 import pytest
 
-from fogl.data.categories import DEFAULT_MAP, ROBOT_CATEGORIES, TABLE_I, load_category_map, recategorise, table_i_markdown
+from fogl.data.categories import (
+    DEFAULT_MAP,
+    ROBOT_CATEGORIES,
+    TABLE_I,
+    load_category_map,
+    recategorise,
+    table_i_markdown,
+)
 from fogl.errors import DataError
 
 # Images per object name in the real extended Cornell dataset (its z.txt; 885 images), as given in

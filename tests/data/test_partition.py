@@ -7,12 +7,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fogl.data.categories import ROBOT_CATEGORIES
+from fogl.data.categories import ROBOT_CATEGORIES, load_category_map, recategorise
 from fogl.data.partition import make_partition, round_half_up, shard_statistics
 from fogl.errors import ConfigError
 
 from .test_categories import real_object_names
-from fogl.data.categories import load_category_map, recategorise
 
 
 def real_categories() -> list[str]:

@@ -5,7 +5,9 @@ import pytest
 import torch
 
 from fogl.federated.aggregation import normalized_average, weighted_average
-from fogl.federated.training import TrainConfig, fednova_normalizer
+from fogl.federated.training import fednova_normalizer
+
+from ..tiny import train_config
 
 
 def states(values):
@@ -64,10 +66,10 @@ def test_fednova_with_equal_steps_is_fedavg():
 
 
 def test_fednova_normalizer_known_values():
-    cfg = TrainConfig(1, 1, "sgd", 0.1, 0.5, 0.0, None)
+    cfg = train_config(epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.5, weight_decay=0.0)
     assert fednova_normalizer(3, cfg) == pytest.approx(1 + 1.5 + 1.75)
-    assert fednova_normalizer(3, TrainConfig(1, 1, "sgd", 0.1, 0.0, 0.0, None)) == 3.0
-    assert fednova_normalizer(3, TrainConfig(1, 1, "adam", 0.1, 0.9, 0.0, None)) == 3.0
+    assert fednova_normalizer(3, train_config(epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.0, weight_decay=0.0)) == 3.0
+    assert fednova_normalizer(3, train_config(epochs=1, batch_size=1, optimizer="adam", lr=0.1, momentum=0.9, weight_decay=0.0)) == 3.0
 
 
 def test_fednova_normalizer_matches_torch_momentum_sgd():
@@ -78,7 +80,7 @@ def test_fednova_normalizer_matches_torch_momentum_sgd():
         opt.zero_grad()
         w.grad = torch.tensor([1.0])
         opt.step()
-    a = fednova_normalizer(7, TrainConfig(1, 1, "sgd", 0.1, 0.9, 0.0, None))
+    a = fednova_normalizer(7, train_config(epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.9, weight_decay=0.0))
     assert float(-w.detach()) == pytest.approx(0.1 * 1.0 * a)
 
 

@@ -6,6 +6,7 @@ import torch
 
 from fogl.federated.algorithms import FedAvg, FedDF, FedDistill, FedNova, FedProx, make_strategy
 from fogl.federated.baselines import train_ensemble, train_oracle
+from fogl.federated.environment import Schedule
 from fogl.federated.loop import run_rounds
 from fogl.federated.messages import state_bytes
 from fogl.federated.training import local_train
@@ -15,7 +16,7 @@ from ..tiny import tiny_env
 
 def run(strategy, rounds=2, **env_kw):
     env, s0 = tiny_env(**env_kw)
-    return run_rounds(strategy, env.model, env.robots, env.server, s0, rounds, env.test), env
+    return run_rounds(strategy, env, s0, Schedule(rounds)), env
 
 
 def assert_same_states(a, b, atol=0.0):
@@ -106,9 +107,9 @@ def test_regressor_families_run_the_same_loop():
 
 def test_oracle_and_ensemble_budgets():
     env, s0 = tiny_env(epochs=2)
-    oracle = train_oracle(env.model, env.robots, s0, 2, env.test, seed=0)
+    oracle = train_oracle(env, s0, Schedule(2))
     assert len(oracle.history) == 2 and oracle.history[-1].accuracy is not None
-    states, history = train_ensemble(env.model, env.robots, s0, 2, env.test)
+    states, history = train_ensemble(env, s0, Schedule(2))
     assert len(states) == len(env.robots) and history[-1].accuracy is not None
     # an ensemble of one model is that model
     from fogl.federated.evaluation import accuracy, ensemble_accuracy

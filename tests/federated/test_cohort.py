@@ -1,11 +1,11 @@
 """The stacked cohort trainer equals the per-robot loop (up to float rounding)."""
 
-import numpy as np
 import pytest
 import torch
 
 from fogl.federated.algorithms import make_strategy
 from fogl.federated.cohort import can_train_together, train_cohort
+from fogl.federated.environment import Schedule
 from fogl.federated.loop import run_rounds
 
 from ..tiny import tiny_env
@@ -51,8 +51,8 @@ def test_cohort_matches_the_loop(optimizer, momentum, mu):
 
 def test_rounds_agree_with_and_without_the_cohort():
     env, s0 = tiny_env(epochs=1)
-    a = run_rounds(make_strategy("fednova"), env.model, env.robots, env.server, s0, 2, env.test, cohort=False)
-    b = run_rounds(make_strategy("fednova"), env.model, env.robots, env.server, s0, 2, env.test, cohort=True)
+    a = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=False)
+    b = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=True)
     compare(a.state, b.state, atol=1e-4)
     assert [h.mean_loss for h in a.history] == pytest.approx([h.mean_loss for h in b.history], rel=1e-4)
 
@@ -64,8 +64,6 @@ def test_fallback_cases():
 
 def test_cohort_with_one_start_model_per_robot():
     """FOGL's Step 2 trains every cluster's robots side by side, each from its cluster's model."""
-    from fogl.experiment import initial_state
-
     env, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=1, r=1.0)
     s1 = env.robots[0].train(env.model, s0, 0).state
     starts = [s0, s1, s1, s0]

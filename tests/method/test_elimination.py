@@ -76,9 +76,9 @@ def test_mean_shift_separates_two_groups_and_a_huge_bandwidth_merges_them():
 
 def test_stopping_rule():
     rule = StabilityRule(gamma=3, max_rounds=10)
-    assert [rule.observe(l) for l in [(0, 1), (0, 0), (0, 0), (0, 1), (0, 1), (0, 1)]] == [False, False, False, False, False, True]
+    assert [rule.observe(labels) for labels in [(0, 1), (0, 0), (0, 0), (0, 1), (0, 1), (0, 1)]] == [False, False, False, False, False, True]
     capped = StabilityRule(gamma=3, max_rounds=2)
-    assert [capped.observe(l) for l in [(0, 1), (1, 0)]] == [False, True]
+    assert [capped.observe(labels) for labels in [(0, 1), (1, 0)]] == [False, True]
     once = StabilityRule(gamma=1, max_rounds=10)
     assert once.observe((0,)) is True
 

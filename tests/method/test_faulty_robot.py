@@ -5,18 +5,18 @@ see that the other robots' models do better on its own data (eq. (2) needs exact
 import numpy as np
 import pytest
 
-from fogl.data.augment import AugmentConfig
 from fogl.data.categories import ROBOT_CATEGORIES
 from fogl.data.partition import make_partition
 from fogl.data.prepared import PreparedDataset, pad_rectangles, prepare_image
 from fogl.data.synthetic import default_cornell_plan, render_cornell_image
-from fogl.experiment import build_environment, initial_state
 from fogl.federated.algorithms import make_strategy
 from fogl.federated.data import GraspData
-from fogl.federated.training import TrainConfig, local_train
+from fogl.federated.environment import Schedule, build_environment, initial_state
+from fogl.federated.training import local_train
 from fogl.grasp import grasps_to_rectangles
-from fogl.method.fogl import FoglConfig, run_fogl
-from fogl.models import ModelConfig
+from fogl.method.fogl import run_fogl
+
+from ..tiny import fogl_config, model_config, train_config
 
 pytestmark = pytest.mark.slow
 CATEGORIES = ["bottle", "box", "fruits", "snack", "electronics", "can"]
@@ -39,8 +39,8 @@ def test_robot_with_random_labels_is_eliminated():
     prepared = synthetic_prepared()
     order = [c for c in ROBOT_CATEGORIES if c in CATEGORIES]
     part = make_partition(prepared.categories, len(order), order, 0.0, 0.15, 0.3, seed=0)
-    cfg = TrainConfig(2, 2, "adam", 2e-3, 0.9, 0.0, AugmentConfig(180, 0.9, 1.15, 2))
-    mc = ModelConfig("grconvnet", 32, channel_size=8)
+    cfg = train_config(epochs=2, batch_size=2, optimizer="adam", lr=2e-3, lr_decay=1.0)
+    mc = model_config("grconvnet", 32, channel_size=8)
     env = build_environment(prepared, part, mc, cfg, seed=0)
     # a working starting model: central training on the healthy robots' data
     pool = GraspData.concat([r.train_data for r in env.robots])
@@ -50,7 +50,7 @@ def test_robot_with_random_labels_is_eliminated():
     n, g = faulty.train_data.rectangles.shape[:2]
     random = np.column_stack([rng.uniform(2, 30, n * g), rng.uniform(2, 30, n * g), rng.uniform(-1.5, 1.5, n * g), rng.uniform(4, 12, n * g), rng.uniform(2, 6, n * g)])
     faulty.train_data.rectangles = grasps_to_rectangles(random).reshape(n, g, 4, 2).astype(np.float32)
-    res = run_fogl(make_strategy("fedavg"), FoglConfig(step1_max_rounds=3, gamma=3), env.model, env.robots, env.server, start, 3, env.test)
+    res = run_fogl(make_strategy("fedavg"), fogl_config(step1_max_rounds=3, gamma=3), env, start, Schedule(3))
     assert FAULTY in res.eliminated
     assert all(FAULTY in r.eliminated for r in res.step1)
     assert len(res.eliminated) <= 2  # the healthy robots mostly stay

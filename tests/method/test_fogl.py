@@ -6,22 +6,22 @@ import pytest
 import torch
 
 from fogl.federated.algorithms import make_strategy
+from fogl.federated.environment import Schedule
 from fogl.federated.loop import run_rounds
 from fogl.federated.messages import state_bytes
-from fogl.method.fogl import FoglConfig, run_fogl
+from fogl.method.fogl import run_fogl
 
-from ..tiny import tiny_env
+from ..tiny import fogl_config, tiny_env
 
-NEUTRAL = FoglConfig(beta=1e9, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=5)
+NEUTRAL = fogl_config(beta=1e9, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=5)
 
 
 @pytest.mark.parametrize("algorithm, scenario", [("fedavg", "none"), ("fednova", "none"), ("feddf", "cornell")])
 def test_no_elimination_and_one_cluster_is_the_base_algorithm(algorithm, scenario):
     env, s0 = tiny_env(scenario=scenario)
-    base = run_rounds(make_strategy(algorithm), env.model, env.robots, env.server, s0, 4, env.test)
+    base = run_rounds(make_strategy(algorithm), env, s0, Schedule(4))
     env, s0 = tiny_env(scenario=scenario)
-    aux = env.server.aux if scenario != "none" else None
-    fogl = run_fogl(make_strategy(algorithm), NEUTRAL, env.model, env.robots, env.server, s0, 4, env.test, aux_eval=aux)
+    fogl = run_fogl(make_strategy(algorithm), NEUTRAL, env, s0, Schedule(4))
     assert fogl.step1_rounds == 2 and len(fogl.clusters) == 1 and fogl.eliminated == []
     assert [h.accuracy for h in fogl.history] == [h.accuracy for h in base.history]
     for k in base.state:
@@ -30,7 +30,7 @@ def test_no_elimination_and_one_cluster_is_the_base_algorithm(algorithm, scenari
 
 def test_tokens_are_fresh_and_anonymous():
     env, s0 = tiny_env()
-    res = run_fogl(make_strategy("fedavg"), NEUTRAL, env.model, env.robots, env.server, s0, 3, env.test)
+    res = run_fogl(make_strategy("fedavg"), NEUTRAL, env, s0, Schedule(3))
     tokens = [r.tokens for r in res.step1]
     assert all(len(t) == len(env.robots) == len(set(t)) for t in tokens)
     assert not set(tokens[0]) & set(tokens[1])
@@ -44,7 +44,7 @@ def test_tokens_are_fresh_and_anonymous():
 
 def test_cross_evaluation_bytes():
     env, s0 = tiny_env()
-    res = run_fogl(make_strategy("fedavg"), NEUTRAL, env.model, env.robots, env.server, s0, 3, env.test)
+    res = run_fogl(make_strategy("fedavg"), NEUTRAL, env, s0, Schedule(3))
     per_model = state_bytes(res.global_state)
     n = len(env.robots)
     step1 = res.history[0]
@@ -56,8 +56,8 @@ def test_cross_evaluation_bytes():
 
 def test_fogl_light_sends_no_models_to_robots():
     env, s0 = tiny_env(scenario="cornell")
-    cfg = FoglConfig(light=True, beta=10, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=3)
-    res = run_fogl(make_strategy("fedavg"), cfg, env.model, env.robots, env.server, s0, 3, env.test, aux_eval=env.server.aux)
+    cfg = fogl_config(light=True, beta=10, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=3)
+    res = run_fogl(make_strategy("fedavg"), cfg, env, s0, Schedule(3))
     per_model = state_bytes(res.global_state)
     assert all(h.bytes_down == len(env.robots) * per_model for h in res.history)
     assert res.step1[0].matrix is None and len(res.step1[0].aux_profile) == 4
@@ -66,13 +66,13 @@ def test_fogl_light_sends_no_models_to_robots():
 def test_fogl_light_needs_server_data():
     env, s0 = tiny_env()
     with pytest.raises(ValueError, match="FOGL-l needs an auxiliary set"):
-        run_fogl(make_strategy("fedavg"), FoglConfig(light=True), env.model, env.robots, env.server, s0, 2, env.test)
+        run_fogl(make_strategy("fedavg"), fogl_config(light=True), env, s0, Schedule(2))
 
 
 def test_clusters_and_eliminations_partition_the_robots():
     env, s0 = tiny_env()
-    cfg = FoglConfig(beta=0.0, bandwidth=5.0, gamma=2, step1_max_rounds=3)
-    res = run_fogl(make_strategy("fedavg"), cfg, env.model, env.robots, env.server, s0, 4, env.test)
+    cfg = fogl_config(beta=0.0, bandwidth=5.0, gamma=2, step1_max_rounds=3)
+    res = run_fogl(make_strategy("fedavg"), cfg, env, s0, Schedule(4))
     members = sorted(r for c in res.clusters for r in c)
     assert sorted(members + res.eliminated) == sorted(r.id for r in env.robots) or res.eliminated == sorted(r.id for r in env.robots)
     assert len(res.history) == 4 and res.history[-1].accuracy is not None

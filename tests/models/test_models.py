@@ -3,18 +3,20 @@ import pytest
 import torch
 
 from fogl.grasp import grasp_correct, grasps_to_rectangles
-from fogl.models import ModelConfig, build_model
+from fogl.models import build_model
+
+from ..tiny import model_config
 
 
 @pytest.mark.parametrize("size", [16, 32, 64])
 def test_grconvnet_maps_have_the_input_size(size):
-    model = build_model(ModelConfig("grconvnet", size, channel_size=4, dropout=0.1))
+    model = build_model(model_config("grconvnet", size, channel_size=4, dropout=0.1))
     out = model(torch.randn(2, 4, size, size))
     assert out.shape == (2, 4, size, size)
 
 
 def test_grconvnet_published_layout():
-    model = build_model(ModelConfig("grconvnet", 224, channel_size=32))
+    model = build_model(model_config("grconvnet", 224, channel_size=32))
     assert model.conv1.kernel_size == (9, 9) and model.conv1.in_channels == 4
     assert model.conv2.stride == (2, 2) and model.conv3.stride == (2, 2)
     assert len(model.res) == 5
@@ -25,7 +27,7 @@ def test_grconvnet_published_layout():
 
 @pytest.mark.parametrize("name", ["alexnet", "resnet50"])
 def test_regressors_output_six_values(name):
-    model = build_model(ModelConfig(name, 32, alexnet_input_px=64, alexnet_hidden=64))
+    model = build_model(model_config(name, 32, alexnet_input_px=64, alexnet_hidden=64))
     model.eval()
     assert model(torch.randn(2, 4, 32, 32)).shape == (2, 6)
     first = model.net.features[0] if name == "alexnet" else model.net.conv1
@@ -37,7 +39,7 @@ RECTS = grasps_to_rectangles(np.array([[[14.0, 17.0, 0.4, 9.0, 4.5]], [[20.0, 10
 
 @pytest.mark.parametrize("name", ["grconvnet", "alexnet", "resnet50"])
 def test_decoding_the_targets_of_a_rectangle_gives_that_rectangle(name):
-    model = build_model(ModelConfig(name, 32, channel_size=4, alexnet_hidden=64, quality_sigma_px=1.0))
+    model = build_model(model_config(name, 32, channel_size=4, alexnet_hidden=64, quality_sigma_px=1.0))
     targets = model.targets(RECTS, np.random.default_rng(0))
     decoded = model.decode(targets)
     for pred, gt in zip(decoded, RECTS):
@@ -47,7 +49,7 @@ def test_decoding_the_targets_of_a_rectangle_gives_that_rectangle(name):
 
 
 def test_regressor_targets_pick_a_positive_at_random():
-    model = build_model(ModelConfig("resnet50", 32))
+    model = build_model(model_config("resnet50", 32))
     two = np.concatenate([RECTS[0], RECTS[1]])[None]
     picks = {tuple(model.targets(two, np.random.default_rng(s)).numpy().round(4)[0]) for s in range(20)}
     assert len(picks) == 2
@@ -55,12 +57,12 @@ def test_regressor_targets_pick_a_positive_at_random():
 
 def test_unknown_model():
     with pytest.raises(ValueError, match="unknown model 'vgg'"):
-        build_model(ModelConfig("vgg", 32))
+        build_model(model_config("vgg", 32))
 
 
 def test_losses_are_zero_at_the_target():
     for name in ("grconvnet", "resnet50"):
-        model = build_model(ModelConfig(name, 32, channel_size=4))
+        model = build_model(model_config(name, 32, channel_size=4))
         t = model.targets(RECTS, np.random.default_rng(0))
         assert float(model.loss(t, t)) == 0.0
         assert float(model.loss(t + 0.1, t)) > 0.0
@@ -69,7 +71,7 @@ def test_losses_are_zero_at_the_target():
 def test_output_ensemble_of_one_model_is_that_model():
     from fogl.models.ensemble import ensemble_from_states
 
-    cfg = ModelConfig("grconvnet", 16, channel_size=4)
+    cfg = model_config("grconvnet", 16, channel_size=4)
     a, b = build_model(cfg), build_model(cfg)
     x = torch.randn(3, 4, 16, 16)
     one = ensemble_from_states(lambda: build_model(cfg), [a.state_dict()])

@@ -1,9 +1,9 @@
 """Federated algorithms as small strategy objects; each overrides one hook of :class:`Strategy`."""
 
 from .base import Strategy
+from .fedavg import FedAvg
 from .feddf import FedDF
 from .feddistill import FedDistill
-from .fedavg import FedAvg
 from .fednova import FedNova
 from .fedprox import FedProx
 

@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 from ..messages import LocalUpdate, State
 
@@ -11,7 +11,6 @@ class Strategy:
 
     name = "strategy"
     prox_mu = 0.0
-    needs_aux = False
 
     def aggregate(self, global_state: State, updates: Sequence[LocalUpdate], server, round_idx: int) -> State:
         raise NotImplementedError

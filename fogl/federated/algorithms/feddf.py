@@ -8,7 +8,6 @@ class FedDF(FedAvg):
     distilled toward the clients' mean output on the server's unlabelled auxiliary set."""
 
     name = "feddf"
-    needs_aux = True
 
     def aggregate(self, global_state, updates, server, round_idx):
         averaged = super().aggregate(global_state, updates, server, round_idx)

@@ -8,7 +8,6 @@ class FedDistill(FedAvg):
     ground-truth loss plus distillation toward the client ensemble's mean output."""
 
     name = "feddistill"
-    needs_aux = True
 
     def aggregate(self, global_state, updates, server, round_idx):
         averaged = super().aggregate(global_state, updates, server, round_idx)

@@ -6,7 +6,7 @@ paper's numbers (so the checks are known to reproduce the paper's statements) an
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Sequence
 
 import matplotlib
 
@@ -11,10 +11,11 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from .io import atomic_file  # noqa: E402
+from ..io import atomic_file  # noqa: E402
 
 
-def _save(fig, path: str | Path) -> None:
+def save_figure(fig, path: str | Path) -> None:
+    """Write ``fig`` as a PNG atomically and close it."""
     with atomic_file(path, "wb") as f:
         fig.savefig(f, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
@@ -35,7 +36,7 @@ def learning_curves(curves: dict[str, Sequence[dict]], path: str | Path, title: 
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title, fontsize=10)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def cross_evaluation_heatmap(matrix: Sequence[Sequence[float]], labels: Sequence[int], names: Sequence[str], path: str | Path, title: str = "") -> None:
@@ -59,7 +60,7 @@ def cross_evaluation_heatmap(matrix: Sequence[Sequence[float]], labels: Sequence
     fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
     if title:
         ax.set_title(title, fontsize=10)
-    _save(fig, path)
+    save_figure(fig, path)
 
 
 def profile_heatmap(profile: Sequence[Sequence[float]], labels: Sequence[int], names: Sequence[str], path: str | Path, title: str = "") -> None:
@@ -75,4 +76,4 @@ def profile_heatmap(profile: Sequence[Sequence[float]], labels: Sequence[int], n
     fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
     if title:
         ax.set_title(title, fontsize=10)
-    _save(fig, path)
+    save_figure(fig, path)

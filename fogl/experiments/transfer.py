@@ -1,16 +1,16 @@
 """The cross-category transfer matrix: one model per category (a lone robot at r = 1), scored on
-every category's test images. It is how the synthetic benchmark's difficulty is calibrated
-(DESIGN §3): high on the diagonal, imperfect off it, while one model on all categories does well."""
+every category's test images. It is how the synthetic benchmark's difficulty is calibrated: high
+on the diagonal, imperfect off it, while one model on all categories does well."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from .federated.data import GraspData
-from .federated.evaluation import correct_from_outputs, raw_outputs
-from .federated.robot import Robot
-from .federated.training import local_train
-from .models import GraspModel
+from ..federated.data import GraspData
+from ..federated.evaluation import correct_from_outputs, raw_outputs
+from ..federated.robot import Robot
+from ..federated.training import local_train
+from ..models import GraspModel
 
 
 def transfer_matrix(model: GraspModel, robots: list[Robot], start_state: dict, test: GraspData, test_categories: list[str], epochs: int, progress=None) -> tuple[np.ndarray, list[str]]:

@@ -1,46 +1,61 @@
-"""Running many cells in a process pool (one torch thread each), with progress and summaries."""
+"""Running many cells in a process pool (one torch thread each), longest first, with progress,
+one summary line per cell, and each cell's final models saved beside its results."""
 
 from __future__ import annotations
 
 import multiprocessing as mp
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
 
+import torch
 from tqdm import tqdm
 
-from .cells import CellResult, CellSpec, run_cell
-from .config import Params, Settings
-from .data.prepared import PreparedDataset, load_prepared
+from .run import Datasets, run_cell
+from .settings import Settings
+from .spec import CellResult, CellSpec, state_megabytes
+
+
+@dataclass(frozen=True)
+class PoolJob:
+    """What every worker needs: the params (with overrides), the prepared data, where to save
+    the final models and the size cap on them."""
+
+    params_path: str
+    cornell_dir: str
+    jacquard_dir: str | None = None
+    overrides: tuple = ()  # (dotted key, value) pairs applied to the params
+    models_dir: str | None = None
+    max_model_mb: float = 0.0
+
+    def settings(self) -> Settings:
+        return Settings.load(self.params_path, dict(self.overrides))
+
 
 _WORKER: dict = {}
 
 
-def load_inputs(cornell_dir: str | Path, jacquard_dir: str | Path | None) -> tuple[PreparedDataset, PreparedDataset | None]:
-    cornell = load_prepared(cornell_dir)
-    jacquard = load_prepared(jacquard_dir) if jacquard_dir and Path(jacquard_dir).exists() else None
-    return cornell, jacquard
-
-
-def _init(params_path: str, cornell_dir: str, jacquard_dir: str | None, overrides: dict, models_dir: str | None, max_model_mb: float) -> None:
-    _WORKER["settings"] = settings_from(params_path, overrides)
-    _WORKER["data"] = load_inputs(cornell_dir, jacquard_dir)
-    _WORKER["models_dir"] = models_dir
-    _WORKER["max_model_mb"] = max_model_mb
+def _init(job: PoolJob) -> None:
+    _WORKER["job"] = job
+    _WORKER["settings"] = job.settings()
+    _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir)
 
 
 def _run(spec: CellSpec) -> CellResult:
-    result = run_cell(spec, _WORKER["settings"], *_WORKER["data"])
-    result.model_files = save_models(result, _WORKER["models_dir"], _WORKER["max_model_mb"])
+    job = _WORKER["job"]
+    result = run_cell(spec, _WORKER["settings"], _WORKER["data"])
+    result.model_files = save_models(result, job.models_dir, job.max_model_mb)
     result.states = []  # the weights travel as files, not through the pipe
     return result
 
 
+def _indexed(item):
+    i, spec = item
+    return i, _run(spec)
+
+
 def save_models(result: CellResult, models_dir: str | None, max_model_mb: float) -> list[str]:
     """Write the cell's final state dicts (``<cell>__model<k>.pt``) unless they exceed the cap."""
-    import torch
-
-    from .cells import state_megabytes
-
     if not models_dir or not result.states:
         return []
     size = state_megabytes(result.states)
@@ -80,60 +95,46 @@ def longest_first(specs: Sequence[CellSpec]) -> list[int]:
     return sorted(range(len(specs)), key=lambda i: -relative_cost(specs[i]))
 
 
-def settings_from(params_path: str | Path, overrides: dict | None = None) -> Settings:
-    p = Params.load(params_path)
-    if overrides:
-        for dotted, value in overrides.items():
-            node = p.data
-            keys = dotted.split(".")
-            for k in keys[:-1]:
-                node = node[k]
-            node[keys[-1]] = value
-    return Settings.from_params(p)
+def summary_line(res: CellResult) -> str:
+    line = f"{res.spec.label}: {res.accuracy:.2f}% in {res.seconds:.0f}s"
+    if res.fogl:
+        f = res.fogl
+        line += f", Step 1 {f['step1_rounds']} rounds, {len(f['clusters'])} clusters, eliminated {f['eliminated']}"
+    return line
 
 
 def run_cells(
     specs: Sequence[CellSpec],
-    params_path: str | Path,
-    cornell_dir: str | Path,
-    jacquard_dir: str | Path | None,
+    job: PoolJob,
     workers: int,
     on_result: Callable[[CellResult], None] | None = None,
-    overrides: dict | None = None,
     desc: str = "cells",
-    models_dir: str | Path | None = None,
-    max_model_mb: float = 0.0,
 ) -> list[CellResult]:
     """Run ``specs`` in ``workers`` processes; results come back in the order of ``specs``.
 
-    ``on_result`` sees each result as it arrives (logging, summaries). One summary line per cell
-    is printed as it finishes."""
+    ``on_result`` sees each result as it arrives (logging). One summary line per cell is printed
+    as it finishes."""
     # Check the settings here: a pool whose initializer raises respawns its workers forever.
-    settings_from(params_path, overrides)
-    args = (str(params_path), str(cornell_dir), str(jacquard_dir) if jacquard_dir else None, overrides or {}, str(models_dir) if models_dir else None, max_model_mb)
+    job.settings()
     results: dict[int, CellResult] = {}
     bar = tqdm(total=len(specs), desc=desc, unit="cell", mininterval=2.0)
 
     def done(i: int, res: CellResult) -> None:
         results[i] = res
-        bar.write(f"{res.spec.label}: {res.accuracy:.2f}% in {res.seconds:.0f}s" + (f", Step 1 {res.fogl['step1_rounds']} rounds, {len(res.fogl['clusters'])} clusters, eliminated {res.fogl['eliminated']}" if res.fogl else ""))
+        bar.write(summary_line(res))
         bar.update()
         if on_result:
             on_result(res)
 
     order = longest_first(specs)
     if workers <= 1 or len(specs) <= 1:
-        _init(*args)
+        _init(job)
         for i in order:
             done(i, _run(specs[i]))
     else:
-        with mp.get_context("spawn").Pool(min(workers, len(specs)), initializer=_init, initargs=args) as pool:
+        ctx = mp.get_context("spawn")
+        with ctx.Pool(min(workers, len(specs)), initializer=_init, initargs=(job,)) as pool:
             for i, res in pool.imap_unordered(_indexed, [(i, specs[i]) for i in order]):
                 done(i, res)
     bar.close()
     return [results[i] for i in range(len(specs))]
-
-
-def _indexed(item):
-    i, spec = item
-    return i, _run(spec)

@@ -1,5 +1,5 @@
-"""Tables II-VI of the paper: their layout, the cell each entry needs, the grouping of cells into
-sweep stages, and rendering (Markdown, CSV, LaTeX, and a side-by-side with the paper's numbers).
+"""The paper's five experiments as Tables II-VI: their rows and columns, the cell each entry
+needs, and the grouping of the cells into one sweep stage per table.
 
 Cells are *canonical*: a run that does not use data on the server (Oracle, Ensemble, FedAvg,
 FedProx and FedNova from scratch) has ``scenario = "none"`` whichever table lists it, so the
@@ -9,15 +9,10 @@ column of Table VI are computed once and shared, as the paper's identical number
 
 from __future__ import annotations
 
-import csv
-import math
 from dataclasses import dataclass, replace
-from pathlib import Path
-from typing import Iterable
 
-from .cells import CellSpec
+from .spec import CellSpec
 
-PAPER_CSV = Path(__file__).with_name("paper_tables.csv")
 RATIOS = ((0.0, "IID"), (0.25, "r=0.25"), (0.5, "r=0.5"), (0.75, "r=0.75"), (1.0, "r=1.0"))
 EXTREMES = ((0.0, "IID"), (1.0, "r=1.0"))
 AVERAGE_BASED = ("fedavg", "fedprox", "fednova")
@@ -108,8 +103,7 @@ def sweep_groups() -> dict[str, list[CellSpec]]:
     a table whose cells all appear earlier gets no group.
 
     One stage per table rather than per column: a column has 7-12 cells, so a two-worker pool
-    idles on the last cell of every column; a table keeps both workers busy (DESIGN decision,
-    measured in the README)."""
+    idles on the last cell of every column; a table keeps both workers busy."""
     seen: set[CellSpec] = set()
     groups: dict[str, list[CellSpec]] = {}
     for table in TABLES:
@@ -127,70 +121,3 @@ def sweep_groups() -> dict[str, list[CellSpec]]:
 
 def group_name(table: Table) -> str:
     return f"table{table.number}"
-
-
-def load_paper() -> dict[tuple[int, str, str], float | None]:
-    with PAPER_CSV.open() as f:
-        return {(int(r["table"]), r["algorithm"], r["column"]): None if r["value"] == "-" else float(r["value"]) for r in csv.DictReader(f)}
-
-
-# ----------------------------------------------------------------------------- rendering
-
-
-def table_values(table: Table, accuracy: dict[str, float]) -> list[list[float | None]]:
-    """Our accuracy (%) per row and column (``accuracy``: cell label -> final accuracy); None = "-"."""
-    out = []
-    for row in table.rows:
-        values = []
-        for column in table.columns:
-            spec = cell_for(table, row, column)
-            values.append(None if spec is None else accuracy.get(spec.label))
-        out.append(values)
-    return out
-
-
-def _fmt(v: float | None) -> str:
-    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.2f}"
-
-
-def render_markdown(table: Table, values) -> str:
-    head = "| Algorithm | " + " | ".join(c.name for c in table.columns) + " |"
-    lines = [f"**Table {_roman(table.number)}.** {table.title} (grasp accuracy, %)", "", head, "|" + "---|" * (len(table.columns) + 1)]
-    for row, vals in zip(table.rows, values):
-        lines.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def render_csv_rows(table: Table, values) -> list[list[str]]:
-    rows = [["algorithm", *[c.name for c in table.columns]]]
-    rows += [[row, *[_fmt(v) for v in vals]] for row, vals in zip(table.rows, values)]
-    return rows
-
-
-def render_latex(table: Table, values) -> str:
-    cols = "l" + "r" * len(table.columns)
-    body = "\n".join(f"{row} & " + " & ".join(_fmt(v) for v in vals) + r" \\" for row, vals in zip(table.rows, values))
-    header = " & ".join(["Algorithm", *[c.name.replace("r=", "$r=$") for c in table.columns]]) + r" \\"
-    return (
-        "\\begin{table}[t]\n\\centering\n"
-        f"\\caption{{{table.title} (grasp accuracy, \\%)}}\n"
-        f"\\begin{{tabular}}{{{cols}}}\n\\hline\n{header}\n\\hline\n{body}\n\\hline\n\\end{{tabular}}\n\\end{{table}}\n"
-    )
-
-
-def render_side_by_side(table: Table, values, paper) -> str:
-    head = "| Algorithm | " + " | ".join(f"{c.name} ours / paper" for c in table.columns) + " |"
-    lines = [f"### Table {_roman(table.number)}: {table.title}", "", head, "|" + "---|" * (len(table.columns) + 1)]
-    for row, vals in zip(table.rows, values):
-        cells = [f"{_fmt(v)} / {_fmt(paper.get((table.number, row, c.name)))}" for c, v in zip(table.columns, vals)]
-        lines.append(f"| {row} | " + " | ".join(cells) + " |")
-    return "\n".join(lines) + "\n"
-
-
-def _roman(n: int) -> str:
-    return {2: "II", 3: "III", 4: "IV", 5: "V", 6: "VI"}[n]
-
-
-def all_cells() -> Iterable[CellSpec]:
-    for cells in sweep_groups().values():
-        yield from cells

@@ -1,9 +1,9 @@
-"""Helpers shared by the thin stage scripts in ``stages/``."""
+"""Helpers for the stage scripts in ``stages/``: progress bars and one clear line on bad input."""
 
 from __future__ import annotations
 
 import sys
-from typing import Callable
+from collections.abc import Callable
 
 from tqdm import tqdm
 

@@ -1,0 +1,67 @@
+"""The focus experiment (``dvc exp run -S r=0.75``): the base algorithm X and FOGL-X on the
+top-level params, split into stages (baseline; Step 1 -> Step 2 -> ensemble evaluation) so each
+hands the next a file. Every focus stage rebuilds the same run with :func:`focus_run`."""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import torch
+
+from ..config import Params, non_iid_ratio
+from ..errors import DataError
+from ..federated.algorithms import ALGORITHMS
+from ..federated.environment import SCENARIOS
+from ..federated.loop import RoundRecord
+from ..io import read_json, write_json
+from ..method.fogl import Step1Outcome, Step1Round
+from ..models import MODEL_NAMES
+from .run import Datasets, Run, build_run
+from .settings import Settings
+from .spec import INITS, CellSpec
+
+CORNELL, JACQUARD = Path("data/prepared/cornell"), Path("data/prepared/jacquard")
+SHARDS = Path("data/shards/shards.json")
+VARIANTS = ("fogl", "fogl-l")
+
+
+def focus_spec(p: Params) -> CellSpec:
+    """The focus cell from the top-level params (FOGL-X; the baseline stage drops the variant)."""
+    return CellSpec(
+        p.get("algorithm", str, choices=tuple(ALGORITHMS)),
+        non_iid_ratio(p),
+        p.get("variant", str, choices=VARIANTS),
+        p.get("scenario", str, choices=SCENARIOS),
+        p.get("backbone", str, choices=MODEL_NAMES),
+        p.get("init", str, choices=INITS),
+    )
+
+
+def focus_settings(p: Params) -> tuple[CellSpec, Settings]:
+    """What a focus stage reads from params.yaml: the focus cell and the simulation settings."""
+    return focus_spec(p), Settings.from_params(p)
+
+
+def focus_run(spec: CellSpec, settings: Settings) -> Run:
+    """The focus run on the partition stage's shards (``data/shards``)."""
+    return build_run(spec, settings, Datasets.load(CORNELL, JACQUARD), read_json(SHARDS))
+
+
+def save_step1(out: Path, step1: Step1Outcome) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    torch.save(step1.state, out / "global_model.pt")
+    record = {"history": [asdict(h) for h in step1.history], "rounds": [asdict(r) for r in step1.rounds]}
+    write_json(out / "record.json", record)
+
+
+def load_step1(path: Path) -> Step1Outcome:
+    model = path / "global_model.pt"
+    if not model.is_file():
+        raise DataError(f"{model}: missing (run the step1 stage)")
+    record = read_json(path / "record.json")
+    return Step1Outcome(
+        torch.load(model, weights_only=True),
+        [RoundRecord(**h) for h in record["history"]],
+        [Step1Round(**r) for r in record["rounds"]],
+    )

@@ -1,0 +1,93 @@
+"""What to run and what comes back: :class:`CellSpec` names one simulated run (a method at a
+non-IID ratio, with a server scenario, a backbone and an initial model); :class:`CellResult`
+holds its accuracy, curve, traffic and FOGL record."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+from ..federated.algorithms import KNOWLEDGE_BASED
+from ..method.fogl import cluster_agreement
+
+METHODS = ("oracle", "ensemble", "fedavg", "fedprox", "fednova", "feddistill", "feddf")
+VARIANTS = ("none", "fogl", "fogl-l")
+INITS = ("scratch", "cornell", "jacquard")
+
+
+@dataclass(frozen=True)
+class CellSpec:
+    """What to run. ``r = 0`` is IID. ``scenario``: data on the server (none | cornell | jacquard).
+    ``init``: scratch, or pretrained on the server's Cornell ``others`` / Jacquard set."""
+
+    method: str
+    r: float
+    variant: str = "none"
+    scenario: str = "none"
+    backbone: str = "grconvnet"
+    init: str = "scratch"
+
+    def __post_init__(self):
+        if self.method not in METHODS:
+            raise ValueError(f"unknown method {self.method!r}; known: {METHODS}")
+        if self.variant not in VARIANTS:
+            raise ValueError(f"unknown variant {self.variant!r}; known: {VARIANTS}")
+        if self.init not in INITS:
+            raise ValueError(f"unknown init {self.init!r}; known: {INITS}")
+        if self.variant != "none" and self.method in ("oracle", "ensemble"):
+            raise ValueError("FOGL runs on a federated base algorithm, not on oracle/ensemble")
+        needs_server_data = (
+            self.method in KNOWLEDGE_BASED or self.variant == "fogl-l" or self.init != "scratch"
+        )
+        if needs_server_data and self.scenario == "none":
+            raise ValueError(f"{self.label} needs data on the server (scenario cornell or jacquard)")
+
+    @property
+    def label(self) -> str:
+        r = "IID" if self.r == 0 else f"r={self.r:g}"
+        variant = "" if self.variant == "none" else f"{self.variant}-"
+        return f"{variant}{self.method}|{r}|server={self.scenario}|{self.backbone}|init={self.init}"
+
+    @property
+    def key(self) -> str:
+        """A file-name-safe identifier."""
+        return self.label.replace("|", "__").replace("=", "-").replace("&", "and")
+
+
+@dataclass
+class CellResult:
+    spec: CellSpec
+    accuracy: float  # final grasp accuracy (%) on the test set
+    history: list[dict]  # one RoundRecord (as a dict) per round
+    seconds: float
+    bytes_down: int
+    bytes_up: int
+    fogl: dict | None = None  # FOGL's record (see fogl_record): Step 1, clusters, eliminations
+    states: list = field(default_factory=list, repr=False)  # final model(s): one, or an ensemble's
+    model_files: list = field(default_factory=list)  # where the pool saved them
+    models_note: str = ""
+
+    @classmethod
+    def from_history(cls, spec, accuracy, history, seconds=0.0, fogl=None, states=()) -> CellResult:
+        """A result whose traffic is the sum over ``history``'s rounds."""
+        down = int(sum(h["bytes_down"] for h in history))
+        up = int(sum(h["bytes_up"] for h in history))
+        return cls(spec, float(accuracy), history, seconds, down, up, fogl, list(states))
+
+    def summary(self) -> dict:
+        out = {
+            "cell": self.spec.label,
+            **asdict(self.spec),
+            "accuracy": round(self.accuracy, 2),
+            "seconds": round(self.seconds, 1),
+            "bytes_down": self.bytes_down,
+            "bytes_up": self.bytes_up,
+        }
+        if self.fogl:
+            out.update({k: self.fogl[k] for k in ("step1_rounds", "clusters", "eliminated")})
+            ari = cluster_agreement(self.fogl["clusters"], self.fogl["dominant_categories"])
+            out.update({k: round(v, 3) for k, v in ari.items()})
+        return out
+
+
+def state_megabytes(states) -> float:
+    return sum(t.numel() * t.element_size() for s in states for t in s.values()) / 1e6

@@ -1,0 +1,112 @@
+"""The simulated federation of one run: the workspace model, the robots, the server, the test set
+and the round schedule, built from prepared data and a partition."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+
+from ..data.augment import AugmentConfig, augment_batch
+from ..data.prepared import PreparedDataset
+from ..models import GraspModel, ModelConfig, build_model
+from .data import GraspData
+from .robot import Robot
+from .server import DistillConfig, Server
+from .training import TrainConfig
+
+SCENARIOS = ("none", "cornell", "jacquard")
+_STREAM_INIT, _STREAM_AUX = 401, 402
+
+
+@dataclass
+class Environment:
+    """Everything a round loop touches. ``server_eval`` is the server's un-augmented set (what
+    FOGL scores models on and Exp 4 pretrains on), None when the server holds no data."""
+
+    model: GraspModel
+    robots: list[Robot]
+    server: Server
+    test: GraspData
+    seed: int
+    server_eval: GraspData | None = None
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """The round budget of a run: ``rounds`` communication rounds, the test accuracy recorded every
+    ``evaluate_every`` rounds and at the last one (``0``: never)."""
+
+    rounds: int
+    evaluate_every: int = 1
+
+    def evaluates(self, round_idx: int, stopping: bool = False) -> bool:
+        """Whether round ``round_idx`` (0-based, counted over the whole budget) records the test
+        accuracy; ``stopping``: the run ends after this round although budget is left."""
+        if self.evaluate_every <= 0:
+            return False
+        last = stopping or round_idx == self.rounds - 1
+        return last or (round_idx + 1) % self.evaluate_every == 0
+
+
+def initial_state(model_cfg: ModelConfig, seed: int) -> dict:
+    """A seeded random initialisation (the same seed gives the same weights)."""
+    torch.manual_seed(int(np.random.SeedSequence([seed, _STREAM_INIT]).generate_state(1)[0]))
+    return {k: v.detach().clone() for k, v in build_model(model_cfg).state_dict().items()}
+
+
+def augmented_copies(data: GraspData, copies: int, augment: AugmentConfig, seed: int) -> GraspData:
+    """``copies`` versions of ``data``: the original and ``copies - 1`` seeded augmentations
+    (the paper enriches the 168-image Cornell auxiliary set x6 to 1008 images)."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, _STREAM_AUX]))
+    parts = [data]
+    for _ in range(copies - 1):
+        x, rects = augment_batch(data.inputs, data.rectangles, augment, rng)
+        parts.append(GraspData(x, rects, data.rows))
+    return GraspData.concat(parts)
+
+
+def build_environment(
+    cornell: PreparedDataset,
+    partition: dict,
+    model_cfg: ModelConfig,
+    train_cfg: TrainConfig,
+    seed: int,
+    scenario: str = "none",
+    jacquard: PreparedDataset | None = None,
+    distill_cfg: DistillConfig | None = None,
+    aux_copies: int = 1,
+) -> Environment:
+    """Robots from ``partition`` (see :func:`fogl.data.partition.make_partition`), a server holding
+    the scenario's auxiliary set (``none``: no data; ``cornell``: the ``others`` images, augmented
+    ``aux_copies`` times; ``jacquard``: the Jacquard-layout set), and the test set."""
+    if scenario not in SCENARIOS:
+        raise ValueError(f"unknown scenario {scenario!r}; known: {SCENARIOS}")
+    if scenario == "jacquard" and jacquard is None:
+        raise ValueError("scenario 'jacquard' needs the prepared Jacquard set")
+    everything = GraspData.from_prepared(cornell)
+    robots = [
+        Robot(
+            r["robot"],
+            everything.subset(r["train"]),
+            everything.subset(r["validation"]),
+            train_cfg,
+            seed,
+            r["dominant_category"],
+        )
+        for r in partition["robots"]
+    ]
+    aux = server_eval = None
+    if scenario == "cornell":
+        aux = augmented_copies(
+            everything.subset(partition["auxiliary"]), aux_copies, train_cfg.augment, seed
+        )
+        server_eval = GraspData.from_prepared(cornell, partition["auxiliary"])
+    elif scenario == "jacquard":
+        aux = GraspData.from_prepared(jacquard)
+        server_eval = GraspData.from_prepared(jacquard)
+    model = build_model(model_cfg)
+    server = Server(model, aux, distill_cfg, seed)
+    test = everything.subset(partition["test"])
+    return Environment(model, robots, server, test, seed, server_eval)
