@@ -1,4 +1,4 @@
-"""Cornell loader tests on the real fixture files."""
+"""Cornell loader tests on the real fixture files (bad-input tests on a tiny written dataset)."""
 
 import shutil
 
@@ -16,6 +16,8 @@ from fogl.data.cornell import (
 )
 from fogl.data.images import read_depth_tiff
 from fogl.errors import DataError
+
+from . import formats
 
 
 def test_nan_rectangles_are_skipped(fixtures):
@@ -40,6 +42,12 @@ def cornell_root(tmp_path, fixtures):
     (folder / "pcd0101cpos.txt").write_text("310 230\n310 260\n350 260\n350 230\nNaN NaN\n1 2\n3 4\nNaN NaN\n")
     (tmp_path / "cornell" / "z.txt").write_text("100 1 Mug 0\n100 1 Mug 0\n101 1 Mug 0\n")
     return tmp_path / "cornell"
+
+
+@pytest.fixture
+def tiny_root(tmp_path):
+    """A tiny Cornell folder in the real formats (``formats.py``); needs no real samples."""
+    return formats.write_cornell(tmp_path / "tiny-cornell")
 
 
 def test_index_and_read_real_images(cornell_root, fixtures):
@@ -95,28 +103,28 @@ class TestBadInput:
         with pytest.raises(DataError, match=r"r.txt, line 2: expected two numbers"):
             read_rectangles(f)
 
-    def test_missing_files(self, tmp_path, cornell_root):
+    def test_missing_files(self, tmp_path, tiny_root):
         with pytest.raises(DataError, match="rectangle file not found"):
             read_rectangles(tmp_path / "nope.txt")
-        (cornell_root / "01" / "pcd0100d.tiff").unlink()
+        (tiny_root / "01" / "pcd0100d.tiff").unlink()
         with pytest.raises(DataError, match=r"pcd0100d.tiff: depth not found, and no point cloud pcd0100.txt"):
-            read_cornell_image(index_cornell(cornell_root)[0])
+            read_cornell_image(index_cornell(tiny_root)[0])
 
-    def test_corrupt_image(self, cornell_root):
-        (cornell_root / "01" / "pcd0100r.png").write_bytes(b"not a png")
+    def test_corrupt_image(self, tiny_root):
+        (tiny_root / "01" / "pcd0100r.png").write_bytes(b"not a png")
         with pytest.raises(DataError, match=r"pcd0100r.png: cannot decode image"):
-            read_cornell_image(index_cornell(cornell_root)[0])
+            read_cornell_image(index_cornell(tiny_root)[0])
 
-    def test_corrupt_depth(self, cornell_root):
-        (cornell_root / "01" / "pcd0100d.tiff").write_bytes(b"II*\x00garbage")
+    def test_corrupt_depth(self, tiny_root):
+        (tiny_root / "01" / "pcd0100d.tiff").write_bytes(b"II*\x00garbage")
         with pytest.raises(DataError, match=r"pcd0100d.tiff: cannot decode depth TIFF"):
-            read_cornell_image(index_cornell(cornell_root)[0])
+            read_cornell_image(index_cornell(tiny_root)[0])
 
     def test_no_images(self, tmp_path):
         with pytest.raises(DataError, match="no Cornell images found"):
             index_cornell(tmp_path)
 
-    def test_no_ztxt(self, cornell_root):
-        (cornell_root / "z.txt").unlink()
+    def test_no_ztxt(self, tiny_root):
+        (tiny_root / "z.txt").unlink()
         with pytest.raises(DataError, match="no z.txt found"):
-            read_object_names(cornell_root)
+            read_object_names(tiny_root)

@@ -9,6 +9,8 @@ from fogl.data.jacquard import index_jacquard, read_grasps, read_jacquard_image
 from fogl.errors import DataError
 from fogl.grasp import rectangles_to_grasps
 
+from . import formats
+
 
 def test_index_real_fixtures(fixtures):
     scenes = index_jacquard(fixtures / "jacquard")
@@ -39,7 +41,7 @@ def test_angle_convention_opening_crosses_the_object(fixtures):
         g = rectangles_to_grasps(sample["positives"])
         assert mask[np.round(g[:, 1]).astype(int), np.round(g[:, 0]).astype(int)].mean() > 0.8
 
-        def off_object(turn):
+        def off_object(turn, g=g, mask=mask):
             u = np.stack([np.cos(g[:, 2] + turn), np.sin(g[:, 2] + turn)], axis=1)
             ends = np.round(np.concatenate([g[:, :2] + 0.5 * g[:, 3:4] * u, g[:, :2] - 0.5 * g[:, 3:4] * u])).astype(int).clip(0, 1023)
             return 1 - mask[ends[:, 1], ends[:, 0]].mean()
@@ -55,6 +57,8 @@ def test_bad_grasp_line(tmp_path):
         read_grasps(f)
 
 
-def test_unknown_depth_kind(fixtures):
+def test_unknown_depth_kind(tmp_path):
+    """A depth kind other than perfect or stereo is refused (on a tiny written dataset)."""
+    root = formats.write_jacquard(tmp_path / "jacquard")
     with pytest.raises(DataError, match="depth kind"):
-        read_jacquard_image(index_jacquard(fixtures / "jacquard")[0], "lidar")
+        read_jacquard_image(index_jacquard(root)[0], "lidar")
