@@ -13,7 +13,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/images.py
       - fogl/data/jacquard.py
-      - fogl/data/synthetic.py
+      - fogl/data/synthetic
       - fogl/errors.py
       - fogl/grasp
       - fogl/io.py

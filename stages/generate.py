@@ -7,13 +7,17 @@ Cornell loader, positive rectangles drawn).
 
 from pathlib import Path
 
+from fogl.cli import progress, run
 from fogl.config import GenerateConfig, Params
 from fogl.data.categories import TABLE_I, display_name, load_category_map, recategorise
 from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
-from fogl.data.synthetic import directory_size_bytes, write_synthetic_cornell, write_synthetic_jacquard
+from fogl.data.synthetic import (
+    directory_size_bytes,
+    write_synthetic_cornell,
+    write_synthetic_jacquard,
+)
 from fogl.io import atomic_dir, atomic_file
-from fogl.stage import progress, run
-from fogl.viz import contact_sheet, draw_rectangles
+from fogl.reporting.overlays import contact_sheet, draw_rectangles
 
 CORNELL_OUT = Path("data/raw/synthetic-cornell")
 JACQUARD_OUT = Path("data/raw/synthetic-jacquard")
@@ -39,8 +43,12 @@ def write_contact_sheet(cornell_dir: Path, out: Path) -> None:
         f.write(png.tobytes())
 
 
+def read_params(p: Params) -> GenerateConfig:
+    return GenerateConfig.from_params(p)
+
+
 def main() -> None:
-    cfg = GenerateConfig.from_params(Params.load())
+    cfg = read_params(Params.load())
     with atomic_dir(CORNELL_OUT) as tmp:
         write_synthetic_cornell(tmp, cfg.seed, cfg.cornell_views_per_object, cfg.workers, progress("render cornell", "img"))
     with atomic_dir(JACQUARD_OUT) as tmp:

@@ -6,7 +6,14 @@ import pytest
 from fogl.data.categories import TABLE_I, load_category_map, recategorise
 from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
 from fogl.data.jacquard import index_jacquard, read_jacquard_image
-from fogl.data.synthetic import CORNELL_IDS, default_cornell_plan, render_cornell_image, render_jacquard_scene, write_cornell_plans, write_synthetic_jacquard
+from fogl.data.synthetic import (
+    CORNELL_IDS,
+    default_cornell_plan,
+    render_cornell_image,
+    render_jacquard_scene,
+    write_cornell_plans,
+    write_synthetic_jacquard,
+)
 from fogl.grasp import rectangles_to_grasps
 
 PLAN = default_cornell_plan(seed=0, views_per_object=4)

@@ -1,0 +1,53 @@
+"""A synthetic grasping benchmark written in the exact Cornell (and Jacquard) on-disk layouts.
+
+Neither dataset can be downloaded here, so the default pipeline renders one. What it keeps from the
+real data:
+
+* **Cornell** (:func:`write_synthetic_cornell`): 885 top-down RGB-D images of 640x480 on a white
+  tabletop, with the real dataset's ids, object names and image counts, so the shipped category map
+  gives Table I's 22 categories and counts. Each image shows one object drawn with its
+  *category's* geometry, colours, depth profile and grasp convention (e.g. bottles are grasped
+  across the body, cups on the rim, toothbrushes at the handle end, sponges squeezed lengthwise),
+  with 3-6 positive rectangles (Cornell averages about 5).
+* **Jacquard** (:func:`write_synthetic_jacquard`): 1024x1024 scenes of CAD-like objects on a grey
+  textured floor (the domain gap of the paper's Exp 3), with perfect and stereo depth, a mask, and
+  Jacquard grasp lines with several jaw sizes per grasp.
+
+Everything is deterministic from the seed (see :mod:`.streams`). Geometry is in raw image pixels;
+heights in metres above the table.
+
+Modules: :mod:`.shapes` (the shape language), :mod:`.grasps` (grasp conventions),
+:mod:`.categories` (the 22 category recipes), :mod:`.render` (the rasteriser), :mod:`.cornell`
+and :mod:`.jacquard` (the two layouts), :mod:`.streams` (random streams), :mod:`.output` (worker
+processes, output folders).
+"""
+
+from .cornell import (
+    CORNELL_HEIGHT,
+    CORNELL_IDS,
+    CORNELL_WIDTH,
+    CornellImagePlan,
+    default_cornell_plan,
+    plan_cornell,
+    render_cornell_image,
+    write_cornell_plans,
+    write_synthetic_cornell,
+)
+from .jacquard import JACQUARD_SIZE, render_jacquard_scene, write_synthetic_jacquard
+from .output import directory_size_bytes
+
+__all__ = [
+    "CORNELL_HEIGHT",
+    "CORNELL_IDS",
+    "CORNELL_WIDTH",
+    "JACQUARD_SIZE",
+    "CornellImagePlan",
+    "default_cornell_plan",
+    "directory_size_bytes",
+    "plan_cornell",
+    "render_cornell_image",
+    "render_jacquard_scene",
+    "write_cornell_plans",
+    "write_synthetic_cornell",
+    "write_synthetic_jacquard",
+]
