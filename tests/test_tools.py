@@ -18,12 +18,13 @@ def test_include_blocks_take_the_file_without_its_heading(tmp_path):
 def test_include_links_resolve_from_the_including_document(tmp_path):
     (tmp_path / "reports").mkdir()
     (tmp_path / "reports" / "b.md").write_text(
-        "# B\n\n![plot](figures/p.png) [web](https://x.org/a.png) [here](#b)\n"
+        "# B\n\n![plot](figures/p.png) [web](https://x.org/a.png) [here](#b)  \n"
     )
     doc = "<!-- include: reports/b.md -->\n<!-- /include -->\n"
     assert "](reports/figures/p.png)" in render(doc, tmp_path)
     rendered = render(doc, tmp_path, at="docs")
     assert "![plot](../reports/figures/p.png) [web](https://x.org/a.png) [here](#b)" in rendered
+    assert "[here](#b)\n" in rendered  # trailing spaces dropped
     assert render(rendered, tmp_path, at="docs") == rendered
 
 

@@ -1,8 +1,9 @@
 """Copy the measured results into README.md and docs/*.md: each `<!-- include: PATH -->` ...
 `<!-- /include -->` block is replaced by the current contents of PATH (a Markdown file the pipeline,
 the benchmarks or a tool wrote; PATH is relative to the repository root). The included file's
-title (its first `# ` line) is dropped, its other headings move two levels down, and its relative
-links (images such as `figures/x.png`) are rewritten to resolve from the including document.
+title (its first `# ` line) is dropped, its other headings move two levels down, its relative
+links (images such as `figures/x.png`) are rewritten to resolve from the including document, and
+trailing spaces are removed.
 Run from the repository root after `dvc repro`:
 
     python tools/readme_results.py          # rewrite README.md and docs/*.md
@@ -52,6 +53,9 @@ def render(readme: str, root: Path = ROOT, at: str = ".") -> str:
         )  # its sections sit under the document's
         source = posixpath.dirname(m["path"]) or "."
         text = LINK.sub(lambda link: rebase(link, source), text)
+        text = re.sub(
+            r"[ \t]+$", "", text, flags=re.M
+        )  # no trailing spaces (profiler dumps have them)
         return m.group(1) + text.rstrip("\n") + "\n" + m.group(4)
 
     return BLOCK.sub(body, readme)
