@@ -305,7 +305,7 @@ def write_report(res: dict) -> None:
         "",
     ]
     if res["flower"] is None:
-        lines += ["No Flower environment was given (see the README: `.venv-flower`); no measurement.", ""]
+        lines += ["No Flower environment was given (see docs/performance.md: `.venv-flower`); no measurement.", ""]
     else:
         f = res["flower"]
         lines += [

@@ -1,4 +1,4 @@
-"""Screenshots of the MLflow UI for the README: the runs of the pipeline's store, one FOGL cell
+"""Screenshots of the MLflow UI for docs/pipeline.md: the runs of the pipeline's store, one FOGL cell
 with its nested Step-1 / Step-2 runs, its curves and its cross-evaluation heatmap.
 
 Needs a headless Chromium (Debian: `apt-get install chromium`). Run from the repository root

@@ -7,7 +7,7 @@ categories never go to robots and become the server's auxiliary / pretraining se
 The shipped mapping (``cornell_objects.csv`` beside this file: object name, its image count in the
 real dataset, large and small category, and a note where the placement needs one) reproduces Table
 I's counts exactly on the real dataset. Two placements are forced by arithmetic rather than
-semantics (see the README): every odd-count category needs its own odd-count object name.
+semantics (see docs/data.md): every odd-count category needs its own odd-count object name.
 
 Category keys are the small-category names, except that the two ``others`` are ``home_others`` and
 ``office_others``.

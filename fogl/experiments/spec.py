@@ -6,10 +6,10 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
 
-from ..federated.algorithms import KNOWLEDGE_BASED
+from ..federated.algorithms import ALGORITHMS, KNOWLEDGE_BASED
 from ..method.fogl import cluster_agreement
 
-METHODS = ("oracle", "ensemble", "fedavg", "fedprox", "fednova", "feddistill", "feddf")
+METHODS = ("oracle", "ensemble", *ALGORITHMS)  # the baselines, then every registered algorithm
 VARIANTS = ("none", "fogl", "fogl-l")
 INITS = ("scratch", "cornell", "jacquard")
 
