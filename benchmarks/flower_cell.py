@@ -28,7 +28,11 @@ def _environment():
         from fogl.experiments.settings import Settings
 
         data = Datasets.load(ROOT / "data/prepared/cornell")
-        run = build_run(CellSpec("fedavg", float(_CACHE.get("r", 1.0))), Settings.load(ROOT / "params.yaml"), data)
+        run = build_run(
+            CellSpec("fedavg", float(_CACHE.get("r", 1.0))),
+            Settings.load(ROOT / "params.yaml"),
+            data,
+        )
         _CACHE["settings"], _CACHE["env"] = run.settings, run.env
     return _CACHE["settings"], _CACHE["env"]
 
@@ -46,9 +50,18 @@ def make_apps(num_rounds: int, initial_state: dict):
         settings, env = _environment()
         robot = env.robots[int(context.node_config["partition-id"])]
         state = msg.content["arrays"].to_torch_state_dict()
-        server_round = int(msg.content["config"].get("server-round", 1)) if "config" in msg.content else 1
+        server_round = (
+            int(msg.content["config"].get("server-round", 1)) if "config" in msg.content else 1
+        )
         update = robot.train(env.model, state, server_round - 1)
-        reply = RecordDict({"arrays": ArrayRecord(update.state), "metrics": MetricRecord({"num-examples": update.n_samples, "train_loss": update.mean_loss})})
+        reply = RecordDict(
+            {
+                "arrays": ArrayRecord(update.state),
+                "metrics": MetricRecord(
+                    {"num-examples": update.n_samples, "train_loss": update.mean_loss}
+                ),
+            }
+        )
         return Message(content=reply, reply_to=msg)
 
     server_app = ServerApp()
@@ -56,7 +69,9 @@ def make_apps(num_rounds: int, initial_state: dict):
     @server_app.main()
     def main(grid: Grid, context: Context) -> None:
         strategy = FedAvg(fraction_train=1.0, fraction_evaluate=0.0)
-        result = strategy.start(grid=grid, initial_arrays=ArrayRecord(initial_state), num_rounds=num_rounds)
+        result = strategy.start(
+            grid=grid, initial_arrays=ArrayRecord(initial_state), num_rounds=num_rounds
+        )
         _RESULT["state"] = result.arrays.to_torch_state_dict()
 
     return server_app, client_app
@@ -71,27 +86,36 @@ def run_flower(r: float = 1.0) -> tuple[float, float]:
 
     _CACHE["r"] = r
     settings, env = _environment()
-    server_app, client_app = make_apps(settings.rounds, initial_state(settings.model, settings.seed))
+    server_app, client_app = make_apps(
+        settings.rounds, initial_state(settings.model, settings.seed)
+    )
     t0 = time.perf_counter()
     run_simulation(
         server_app=server_app,
         client_app=client_app,
         num_supernodes=len(env.robots),
-        backend_config={"client_resources": {"num_cpus": 1, "num_gpus": 0.0}, "init_args": {"num_cpus": 2}},
+        backend_config={
+            "client_resources": {"num_cpus": 1, "num_gpus": 0.0},
+            "init_args": {"num_cpus": 2},
+        },
     )
     seconds = time.perf_counter() - t0
     return seconds, accuracy(env.model, _RESULT["state"], env.test)
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--r", type=float, default=1.0)
     ap.add_argument("--out", default=str(ROOT / "reports" / "benchmark_flower.json"))
     args = ap.parse_args()
     import flwr
 
     seconds, acc = run_flower(args.r)
-    Path(args.out).write_text(json.dumps({"seconds": seconds, "accuracy": acc, "flwr": flwr.__version__}, indent=1) + "\n")
+    Path(args.out).write_text(
+        json.dumps({"seconds": seconds, "accuracy": acc, "flwr": flwr.__version__}, indent=1) + "\n"
+    )
     print(f"flower: {seconds:.1f}s, accuracy {acc:.2f}%")
 
 

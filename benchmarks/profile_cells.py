@@ -34,12 +34,24 @@ CELLS = (
 )
 # (label, module file suffix, function name): cumulative time of each
 PHASES = (
-    ("local training (stacked cohort: augmentation, targets, forward, backward, Adam)", "federated/cohort.py", "train_cohort"),
+    (
+        "local training (stacked cohort: augmentation, targets, forward, backward, Adam)",
+        "federated/cohort.py",
+        "train_cohort",
+    ),
     ("  of which augmentation (image warps)", "data/augment.py", "warp_images"),
     ("  of which target maps (encoding rectangles)", "models/grconvnet.py", "targets"),
     ("local training, robot by robot (regressors)", "federated/robot.py", "train"),
-    ("test-set evaluation (forward passes, decoding, metric)", "federated/evaluation.py", "accuracy"),
-    ("FOGL cross-evaluation (every model on every robot's validation set)", "method/fogl.py", "cross_evaluate"),
+    (
+        "test-set evaluation (forward passes, decoding, metric)",
+        "federated/evaluation.py",
+        "accuracy",
+    ),
+    (
+        "FOGL cross-evaluation (every model on every robot's validation set)",
+        "method/fogl.py",
+        "cross_evaluate",
+    ),
     ("FOGL scoring on the server set", "method/fogl.py", "aux_profile"),
     ("server distillation (FedDF / FedDistill)", "federated/server.py", "distill"),
     ("aggregation", "federated/aggregation.py", "weighted_average"),
@@ -49,7 +61,11 @@ PHASES = (
 
 
 def cumulative(stats: pstats.Stats, suffix: str, name: str) -> float:
-    return sum(v[3] for (file, _, func), v in stats.stats.items() if func == name and file.replace("\\", "/").endswith(suffix))
+    return sum(
+        v[3]
+        for (file, _, func), v in stats.stats.items()
+        if func == name and file.replace("\\", "/").endswith(suffix)
+    )
 
 
 def main() -> None:
@@ -69,21 +85,39 @@ def main() -> None:
             prof.runcall(run_cell, spec, settings, data)
             wall = time.perf_counter() - t0
         stats = pstats.Stats(prof)
-        rows.append((spec.label, wall, {label: cumulative(stats, suffix, name) for label, suffix, name in PHASES}))
+        rows.append(
+            (
+                spec.label,
+                wall,
+                {label: cumulative(stats, suffix, name) for label, suffix, name in PHASES},
+            )
+        )
         print(f"profile: {spec.label} {wall:.1f}s", flush=True)
     lines = [
         "# Profile of table cells",
         "",
-        f"Machine: {machine()}. Command: `python benchmarks/profile_cells.py` (one process, one torch thread, default scale).",
-        "Cumulative seconds per phase (cProfile; the first cell ran under torch.profiler as well, which slows it).",
+        f"Machine: {machine()}. Command: `python benchmarks/profile_cells.py` (one process, "
+        "one torch thread, default scale).",
+        "Cumulative seconds per phase (cProfile; the first cell ran under torch.profiler as well, "
+        "which slows it).",
         "",
         "| phase | " + " | ".join(f"`{label.replace('|', ' ')}`" for label, _, _ in rows) + " |",
         "|---|" + "---|" * len(rows),
         "| **wall time** | " + " | ".join(f"**{wall:.1f}**" for _, wall, _ in rows) + " |",
     ]
     for label, _, _ in PHASES:
-        lines.append(f"| {label} | " + " | ".join(f"{phases[label]:.1f}" for _, _, phases in rows) + " |")
-    lines += ["", f"## Operators of `{rows[0][0]}` (torch.profiler, self CPU time)", "", "```", op_table, "```", ""]
+        lines.append(
+            f"| {label} | " + " | ".join(f"{phases[label]:.1f}" for _, _, phases in rows) + " |"
+        )
+    lines += [
+        "",
+        f"## Operators of `{rows[0][0]}` (torch.profiler, self CPU time)",
+        "",
+        "```",
+        op_table,
+        "```",
+        "",
+    ]
     OUT.write_text("\n".join(lines) + "\n")
     print(f"profile: {len(rows)} cells; report {OUT}")
 

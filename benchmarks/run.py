@@ -57,7 +57,12 @@ def setup(r: float, rounds: int | None = None, backbone: str = "grconvnet"):
     settings = Settings.load(ROOT / "params.yaml", {"train.rounds": rounds} if rounds else None)
     data = Datasets.load(ROOT / "data/prepared/cornell")
     run = build_run(CellSpec("fedavg", r, backbone=backbone), settings, data)
-    return run.settings, data.cornell, partition_for(data.cornell, run.settings.partition, r), run.env
+    return (
+        run.settings,
+        data.cornell,
+        partition_for(data.cornell, run.settings.partition, r),
+        run.env,
+    )
 
 
 # ----------------------------------------------------------------------------- 1. naive loop
@@ -79,13 +84,28 @@ class CornellFiles(torch.utils.data.Dataset):
         import cv2
 
         sample = read_cornell_image(self.images[i])
-        rgb, depth, rects = prepare_image(sample["rgb"], sample["depth"], sample["positives"], self.crop, self.size)
+        rgb, depth, rects = prepare_image(
+            sample["rgb"], sample["depth"], sample["positives"], self.crop, self.size
+        )
         x = network_input(rgb[None], depth[None])[0]
         if self.augment:  # per-sample OpenCV rotation, as such loaders do
             angle = float(self.rng.uniform(-180, 180))
             m = cv2.getRotationMatrix2D(((self.size - 1) / 2, (self.size - 1) / 2), angle, 1.0)
-            x = torch.from_numpy(np.stack([cv2.warpAffine(c.numpy(), m, (self.size, self.size), borderMode=cv2.BORDER_REPLICATE) for c in x]))
-            rects = (rects.reshape(-1, 2) @ m[:, :2].T + m[:, 2]).reshape(rects.shape).astype(np.float32)
+            x = torch.from_numpy(
+                np.stack(
+                    [
+                        cv2.warpAffine(
+                            c.numpy(), m, (self.size, self.size), borderMode=cv2.BORDER_REPLICATE
+                        )
+                        for c in x
+                    ]
+                )
+            )
+            rects = (
+                (rects.reshape(-1, 2) @ m[:, :2].T + m[:, 2])
+                .reshape(rects.shape)
+                .astype(np.float32)
+            )
         padded = np.full((16, 4, 2), np.nan, np.float32)
         padded[: min(len(rects), 16)] = rects[:16]
         return x, torch.from_numpy(padded)
@@ -96,15 +116,27 @@ def naive_fedavg(settings, cornell, partition, raw_root: Path) -> tuple[float, f
     from fogl.models import build_model
 
     ids = [int(row["image_id"]) for row in cornell.index]
-    crop, size = Params.load(ROOT / "params.yaml").section("prepare").get("cornell_crop_px", int), settings.model.image_size
+    crop, size = (
+        Params.load(ROOT / "params.yaml").section("prepare").get("cornell_crop_px", int),
+        settings.model.image_size,
+    )
     model = build_model(settings.model)
     global_model = copy.deepcopy(model)
     global_model.load_state_dict(initial_state(settings.model, settings.seed))
     loaders = [
-        torch.utils.data.DataLoader(CornellFiles(raw_root, [ids[i] for i in robot["train"]], crop, size, True, settings.seed + k), batch_size=settings.train.batch_size, shuffle=True)
+        torch.utils.data.DataLoader(
+            CornellFiles(
+                raw_root, [ids[i] for i in robot["train"]], crop, size, True, settings.seed + k
+            ),
+            batch_size=settings.train.batch_size,
+            shuffle=True,
+        )
         for k, robot in enumerate(partition["robots"])
     ]
-    test = torch.utils.data.DataLoader(CornellFiles(raw_root, [ids[i] for i in partition["test"]], crop, size, False, 0), batch_size=32)
+    test = torch.utils.data.DataLoader(
+        CornellFiles(raw_root, [ids[i] for i in partition["test"]], crop, size, False, 0),
+        batch_size=32,
+    )
     torch.manual_seed(settings.seed)
     t0 = time.perf_counter()
     acc = 0.0
@@ -113,10 +145,17 @@ def naive_fedavg(settings, cornell, partition, raw_root: Path) -> tuple[float, f
         for loader in loaders:
             local = copy.deepcopy(global_model)  # a fresh copy per client
             local.train()
-            opt = make_optimizer(local.parameters(), settings.train.optimizer, settings.train.lr_at(rnd), settings.train.momentum)
+            opt = make_optimizer(
+                local.parameters(),
+                settings.train.optimizer,
+                settings.train.lr_at(rnd),
+                settings.train.momentum,
+            )
             for _ in range(settings.train.epochs):
                 for x, rects in loader:
-                    with forward_precision(settings.train):  # the cell's arithmetic (train.precision), as ours
+                    with forward_precision(
+                        settings.train
+                    ):  # the cell's arithmetic (train.precision), as ours
                         outputs = local(x)
                     loss = local.loss(outputs.float(), local.targets(rects.numpy()))
                     opt.zero_grad()
@@ -133,7 +172,11 @@ def naive_fedavg(settings, cornell, partition, raw_root: Path) -> tuple[float, f
         flags = []
         with torch.no_grad():
             for x, rects in test:
-                flags += list(correct_flags(grasps_to_rectangles(global_model.decode(global_model(x))), rects.numpy()))
+                flags += list(
+                    correct_flags(
+                        grasps_to_rectangles(global_model.decode(global_model(x))), rects.numpy()
+                    )
+                )
         acc = 100.0 * float(np.mean(flags))
     return time.perf_counter() - t0, acc
 
@@ -157,14 +200,20 @@ def flower_fedavg(python: str | None, r: float) -> dict | None:
     if not python or not Path(python).exists():
         return None
     out = ROOT / "reports" / "benchmark_flower.json"
-    subprocess.run([python, str(ROOT / "benchmarks" / "flower_cell.py"), "--r", str(r), "--out", str(out)], cwd=ROOT, check=True)
+    subprocess.run(
+        [python, str(ROOT / "benchmarks" / "flower_cell.py"), "--r", str(r), "--out", str(out)],
+        cwd=ROOT,
+        check=True,
+    )
     return json.loads(out.read_text())
 
 
 # ----------------------------------------------------------------------------- 3. overhead
 
 
-def bare_loop_throughput(settings, env, seconds: float = 8.0, precision: str | None = None) -> float:
+def bare_loop_throughput(
+    settings, env, seconds: float = 8.0, precision: str | None = None
+) -> float:
     """Images/s of a bare PyTorch loop: the same model and batch size on preprocessed tensors
     with precomputed targets, no augmentation, one optimiser step per batch, its forward pass in
     ``precision`` (default: the cell's ``train.precision``, the arithmetic ours uses)."""
@@ -212,7 +261,15 @@ def robots_iid(env, settings, n: int) -> list[Robot]:
     out = []
     for k, part in enumerate(np.array_split(order, n)):
         split = max(1, len(part) // 10)
-        out.append(Robot(k, pool.subset(part[split:]), pool.subset(part[:split]), settings.train, settings.seed))
+        out.append(
+            Robot(
+                k,
+                pool.subset(part[split:]),
+                pool.subset(part[:split]),
+                settings.train,
+                settings.seed,
+            )
+        )
     return out
 
 
@@ -222,7 +279,9 @@ def scaling(settings, env, sizes=(10, 20, 40)) -> list[dict]:
     for n in sizes:
         robots = robots_iid(env, settings, n)
         t0 = time.perf_counter()
-        run_rounds(make_strategy("fedavg"), replace(env, robots=robots), s0, Schedule(1, evaluate_every=0))
+        run_rounds(
+            make_strategy("fedavg"), replace(env, robots=robots), s0, Schedule(1, evaluate_every=0)
+        )
         round_s = time.perf_counter() - t0
         request = EvaluationRequest({f"t{k}": s0 for k in range(n)})
         t0 = time.perf_counter()
@@ -231,7 +290,15 @@ def scaling(settings, env, sizes=(10, 20, 40)) -> list[dict]:
         t0 = time.perf_counter()
         evaluate_on_robots(env.model, robots, request, batched=False)
         cross_loop_s = time.perf_counter() - t0
-        rows.append({"robots": n, "round_s": round_s, "cross_eval_s": cross_s, "cross_eval_per_robot_loop_s": cross_loop_s, "model_evaluations": n * n})
+        rows.append(
+            {
+                "robots": n,
+                "round_s": round_s,
+                "cross_eval_s": cross_s,
+                "cross_eval_per_robot_loop_s": cross_loop_s,
+                "model_evaluations": n * n,
+            }
+        )
     return rows
 
 
@@ -243,8 +310,12 @@ def scaling_plot(rows: list[dict]) -> None:
     axes[0].plot(n, [r["round_s"] for r in rows], marker="o")
     axes[0].set_xlabel("robots N")
     axes[0].set_ylabel("seconds per FedAvg round")
-    axes[1].plot(n, [r["cross_eval_s"] for r in rows], marker="o", label="batched (one pass per model)")
-    axes[1].plot(n, [r["cross_eval_per_robot_loop_s"] for r in rows], marker="s", label="each robot in turn")
+    axes[1].plot(
+        n, [r["cross_eval_s"] for r in rows], marker="o", label="batched (one pass per model)"
+    )
+    axes[1].plot(
+        n, [r["cross_eval_per_robot_loop_s"] for r in rows], marker="s", label="each robot in turn"
+    )
     axes[1].set_xlabel("robots N (N^2 model evaluations)")
     axes[1].set_ylabel("seconds per cross-evaluation")
     axes[1].legend(fontsize=8)
@@ -254,15 +325,26 @@ def scaling_plot(rows: list[dict]) -> None:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--quick", action="store_true", help="2 rounds instead of the default")
     ap.add_argument("--r", type=float, default=1.0)
-    ap.add_argument("--flower-python", default=str(ROOT / ".venv-flower" / "bin" / "python"), help="interpreter with flwr[simulation]")
+    ap.add_argument(
+        "--flower-python",
+        default=str(ROOT / ".venv-flower" / "bin" / "python"),
+        help="interpreter with flwr[simulation]",
+    )
     args = ap.parse_args()
     rounds = 2 if args.quick else None
     settings, cornell, partition, env = setup(args.r, rounds)
     raw = ROOT / Params.load(ROOT / "params.yaml").section("data").get("cornell_dir", str)
-    results = {"machine": machine(), "rounds": settings.rounds, "local_epochs": settings.train.epochs, "r": args.r}
+    results = {
+        "machine": machine(),
+        "rounds": settings.rounds,
+        "local_epochs": settings.train.epochs,
+        "r": args.r,
+    }
     print("1/4 our round loop ...", flush=True)
     results["ours_s"], results["ours_acc"] = ours_fedavg(settings, env)
     print("1/4 the naive loop ...", flush=True)
@@ -281,43 +363,59 @@ def main() -> None:
     scaling_plot(results["scaling"])
     write_report(results)
     (ROOT / "reports" / "benchmarks.json").write_text(json.dumps(results, indent=1) + "\n")
-    print(f"benchmarks: ours {results['ours_s']:.1f}s vs naive {results['naive_s']:.1f}s ({results['naive_s'] / results['ours_s']:.1f}x); report {OUT}")
+    print(
+        f"benchmarks: ours {results['ours_s']:.1f}s vs naive {results['naive_s']:.1f}s "
+        f"({results['naive_s'] / results['ours_s']:.1f}x); report {OUT}"
+    )
 
 
 def write_report(res: dict) -> None:
     lines = [
         "# Benchmarks",
         "",
-        f"Machine: {res['machine']}. Command: `python benchmarks/run.py` (repository root, after `dvc repro`).",
-        f"Cell: FedAvg, r = {res['r']:g}, {res['rounds']} rounds x {res['local_epochs']} local epochs, 20 robots, default scale.",
+        f"Machine: {res['machine']}. Command: `python benchmarks/run.py` "
+        "(repository root, after `dvc repro`).",
+        f"Cell: FedAvg, r = {res['r']:g}, {res['rounds']} rounds x {res['local_epochs']} "
+        "local epochs, 20 robots, default scale.",
         "",
         "## 1. Our round loop versus a naive reference loop",
         "",
         "| engine | wall time (s) | final test accuracy (%) |",
         "|---|---|---|",
-        f"| ours (in-memory tensors, stacked cohort, inference-mode evaluation) | {res['ours_s']:.1f} | {res['ours_acc']:.2f} |",
-        f"| naive (deepcopy per client, DataLoader decoding the Cornell files, eval in train mode) | {res['naive_s']:.1f} | {res['naive_acc']:.2f} |",
+        "| ours (in-memory tensors, stacked cohort, inference-mode evaluation) "
+        f"| {res['ours_s']:.1f} | {res['ours_acc']:.2f} |",
+        "| naive (deepcopy per client, DataLoader decoding the Cornell files, eval in train mode) "
+        f"| {res['naive_s']:.1f} | {res['naive_acc']:.2f} |",
         "",
-        f"Speed-up: **{res['naive_s'] / res['ours_s']:.1f}x** (goal: at least 3x). The accuracies differ because the naive loop "
-        "augments differently (per-sample OpenCV rotation only) and evaluates with batch statistics.",
+        f"Speed-up: **{res['naive_s'] / res['ours_s']:.1f}x** (goal: at least 3x). The "
+        "accuracies differ because the naive loop augments differently (per-sample OpenCV "
+        "rotation only) and evaluates with batch statistics.",
         "",
         "## 2. Our engine versus Flower's simulation engine",
         "",
     ]
     if res["flower"] is None:
-        lines += ["No Flower environment was given (see docs/performance.md: `.venv-flower`); no measurement.", ""]
+        lines += [
+            "No Flower environment was given (see docs/performance.md: `.venv-flower`); "
+            "no measurement.",
+            "",
+        ]
     else:
         f = res["flower"]
         lines += [
             "| engine | wall time (s) | final test accuracy (%) |",
             "|---|---|---|",
             f"| ours | {res['ours_s']:.1f} | {res['ours_acc']:.2f} |",
-            f"| Flower {f['flwr']} simulation engine (Ray; our robot code in its ClientApp, its FedAvg) | {f['seconds']:.1f} | {f['accuracy']:.2f} |",
+            f"| Flower {f['flwr']} simulation engine (Ray; our robot code in its ClientApp, "
+            f"its FedAvg) | {f['seconds']:.1f} | {f['accuracy']:.2f} |",
             "",
-            f"Speed-up: **{f['seconds'] / res['ours_s']:.1f}x** (goal: at least 5x). Flower ran two ClientApp actors (one CPU and one torch "
-            "thread each) training robot by robot; ours ran in one process with one torch thread, all robots in one stacked cohort. "
-            "Both run the same convolutions, which take most of a cell (reports/profile.md): a 5x ratio would need Flower's own "
-            "cost (Ray's start-up, scheduling and serialisation) to be about four times that compute, and at this model size it is not.",
+            f"Speed-up: **{f['seconds'] / res['ours_s']:.1f}x** (goal: at least 5x). Flower ran "
+            "two ClientApp actors (one CPU and one torch thread each) training robot by robot; "
+            "ours ran in one process with one torch thread, all robots in one stacked cohort. "
+            "Both run the same convolutions, which take most of a cell (reports/profile.md): a "
+            "5x ratio would need Flower's own cost (Ray's start-up, scheduling and "
+            "serialisation) to be about four times that compute, and at this model size it is "
+            "not.",
             "",
         ]
     over = 1.0 - res["ours_cohort_img_s"] / res["bare_img_s"]
@@ -326,20 +424,37 @@ def write_report(res: dict) -> None:
         "",
         "| loop | training throughput (images/s) |",
         "|---|---|",
-        f"| bare PyTorch loop (same model, batch size, precomputed targets, no augmentation) | {res['bare_img_s']:.0f} |",
-        f"| ours, stacked cohort (augmentation and targets included) | {res['ours_cohort_img_s']:.0f} |",
+        "| bare PyTorch loop (same model, batch size, precomputed targets, no augmentation) "
+        f"| {res['bare_img_s']:.0f} |",
+        "| ours, stacked cohort (augmentation and targets included) "
+        f"| {res['ours_cohort_img_s']:.0f} |",
         f"| ours, robot by robot | {res['ours_loop_img_s']:.0f} |",
-        *([f"| bare loop in float32 (for reference: the rows above use train.precision = {res['precision']}) | {res['bare_float32_img_s']:.0f} |"] if "bare_float32_img_s" in res else []),
+        *(
+            [
+                "| bare loop in float32 (for reference: the rows above use train.precision = "
+                f"{res['precision']}) | {res['bare_float32_img_s']:.0f} |"
+            ]
+            if "bare_float32_img_s" in res
+            else []
+        ),
         "",
-        f"Overhead versus the bare loop: **{100 * over:.0f}%** for the stacked cohort the pipeline uses (goal: at most 10%; negative = faster than the bare loop), "
-        f"{100 * (1.0 - res['ours_loop_img_s'] / res['bare_img_s']):.0f}% robot by robot (the path AlexNet and ResNet-50 take), which includes augmentation and target encoding that the bare loop skips.",
+        f"Overhead versus the bare loop: **{100 * over:.0f}%** for the stacked cohort the "
+        "pipeline uses (goal: at most 10%; negative = faster than the bare loop), "
+        f"{100 * (1.0 - res['ours_loop_img_s'] / res['bare_img_s']):.0f}% robot by robot "
+        "(the path AlexNet and ResNet-50 take), which includes augmentation and target "
+        "encoding that the bare loop skips.",
         "",
         "## 4. Scaling",
         "",
-        "| robots N | s per FedAvg round | cross-evaluation s (batched) | cross-evaluation s (robot by robot) | model evaluations |",
+        "| robots N | s per FedAvg round | cross-evaluation s (batched) "
+        "| cross-evaluation s (robot by robot) | model evaluations |",
         "|---|---|---|---|---|",
     ]
-    lines += [f"| {r['robots']} | {r['round_s']:.2f} | {r['cross_eval_s']:.2f} | {r['cross_eval_per_robot_loop_s']:.2f} | {r['model_evaluations']} |" for r in res["scaling"]]
+    lines += [
+        f"| {r['robots']} | {r['round_s']:.2f} | {r['cross_eval_s']:.2f} "
+        f"| {r['cross_eval_per_robot_loop_s']:.2f} | {r['model_evaluations']} |"
+        for r in res["scaling"]
+    ]
     lines += ["", "![scaling](figures/benchmark_scaling.png)", ""]
     OUT.write_text("\n".join(lines) + "\n")
 

@@ -20,9 +20,13 @@ _MISSING = object()
 class Params:
     """A view of one section of params.yaml that knows its dotted path, for error messages."""
 
-    def __init__(self, data: dict, path: str = "", source: str = "params.yaml", reads: set | None = None):
+    def __init__(
+        self, data: dict, path: str = "", source: str = "params.yaml", reads: set | None = None
+    ):
         if not isinstance(data, dict):
-            raise ConfigError(f"{source}: {path or 'top level'} must be a mapping, got {type(data).__name__}")
+            raise ConfigError(
+                f"{source}: {path or 'top level'} must be a mapping, got {type(data).__name__}"
+            )
         self.data, self.path, self.source = data, path, source
         # every dotted key read through this view or its sections (what a stage depends on)
         self.reads: set[str] = set() if reads is None else reads
@@ -46,7 +50,18 @@ class Params:
             raise ConfigError(f"{self.source}: missing section {self.key(name)}")
         return Params(self.data[name], self.key(name), self.source, self.reads)
 
-    def get(self, name: str, kind: type, *, default: Any = _MISSING, low=None, high=None, low_open=False, high_open=False, choices=None):
+    def get(
+        self,
+        name: str,
+        kind: type,
+        *,
+        default: Any = _MISSING,
+        low=None,
+        high=None,
+        low_open=False,
+        high_open=False,
+        choices=None,
+    ):
         self.reads.add(self.key(name))
         if name not in self.data:
             if default is _MISSING:
@@ -56,20 +71,33 @@ class Params:
         if kind is float and isinstance(value, int) and not isinstance(value, bool):
             value = float(value)
         if kind is int and isinstance(value, bool) or not isinstance(value, kind):
-            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be of type {kind.__name__}")
+            raise ConfigError(
+                f"{self.source}: {self.key(name)} = {value!r} must be of type {kind.__name__}"
+            )
         if choices is not None and value not in choices:
-            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be one of {list(choices)}")
+            raise ConfigError(
+                f"{self.source}: {self.key(name)} = {value!r} must be one of {list(choices)}"
+            )
         if low is not None and (value < low or (low_open and value == low)):
-            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be {'>' if low_open else '>='} {low}")
+            raise ConfigError(
+                f"{self.source}: {self.key(name)} = {value!r} must be {'>' if low_open else '>='} "
+                f"{low}"
+            )
         if high is not None and (value > high or (high_open and value == high)):
-            raise ConfigError(f"{self.source}: {self.key(name)} = {value!r} must be {'<' if high_open else '<='} {high}")
+            raise ConfigError(
+                f"{self.source}: {self.key(name)} = {value!r} must be "
+                f"{'<' if high_open else '<='} {high}"
+            )
         return value
 
     def get_list(self, name: str, kind: type, default: Any = _MISSING) -> list:
         value = self.get(name, list, default=default)
         for i, item in enumerate(value):
             if not isinstance(item, kind):
-                raise ConfigError(f"{self.source}: {self.key(name)}[{i}] = {item!r} must be of type {kind.__name__}")
+                raise ConfigError(
+                    f"{self.source}: {self.key(name)}[{i}] = {item!r} must be of type "
+                    f"{kind.__name__}"
+                )
         return value
 
 
@@ -121,7 +149,11 @@ class PrepareConfig:
     @classmethod
     def from_params(cls, p: Params) -> PrepareConfig:
         s = p.section("prepare")
-        return cls(s.get("size_px", int, low=8), s.get("cornell_crop_px", int, low=8), s.get("jacquard_crop_px", int, low=8))
+        return cls(
+            s.get("size_px", int, low=8),
+            s.get("cornell_crop_px", int, low=8),
+            s.get("jacquard_crop_px", int, low=8),
+        )
 
 
 def non_iid_ratio(p: Params) -> float:
@@ -144,10 +176,15 @@ class PartitionConfig:
         from .data.categories import ROBOT_CATEGORIES
 
         s = p.section("partition")
-        robot_categories = tuple(s.get_list("robot_categories", str, default=list(ROBOT_CATEGORIES)))
+        robot_categories = tuple(
+            s.get_list("robot_categories", str, default=list(ROBOT_CATEGORIES))
+        )
         unknown = [c for c in robot_categories if c not in ROBOT_CATEGORIES]
         if unknown:
-            raise ConfigError(f"{p.source}: partition.robot_categories has unknown categories {unknown}; known: {list(ROBOT_CATEGORIES)}")
+            raise ConfigError(
+                f"{p.source}: partition.robot_categories has unknown categories {unknown}; known: "
+                f"{list(ROBOT_CATEGORIES)}"
+            )
         return cls(
             p.get("seed", int, low=0),
             s.get("n_robots", int, low=1),

@@ -54,7 +54,8 @@ def atomic_file(path: str | os.PathLike, mode: str = "w") -> Iterator:
 
 
 def write_json(path: str | os.PathLike, obj) -> None:
-    """Write JSON atomically with sorted keys and a trailing newline (byte-stable for the same object)."""
+    """Write JSON atomically with sorted keys and a trailing newline (byte-stable for the same
+    object)."""
     with atomic_file(path) as f:
         json.dump(obj, f, indent=1, sort_keys=True)
         f.write("\n")

@@ -41,7 +41,9 @@ def _quiet() -> None:
     logging.getLogger("alembic").setLevel(logging.ERROR)
 
 
-def init_store(uri: str | None = None, root: Path | None = None, experiment: str = EXPERIMENT) -> str:
+def init_store(
+    uri: str | None = None, root: Path | None = None, experiment: str = EXPERIMENT
+) -> str:
     """Create (once) the store and the experiment; returns the experiment id."""
     _quiet()
     import mlflow
@@ -59,18 +61,30 @@ def init_store(uri: str | None = None, root: Path | None = None, experiment: str
 
 def git_commit(root: Path | None = None) -> str:
     try:
-        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=root or repo_root(), capture_output=True, text=True, check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=root or repo_root(),
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
 
 
 def _tags(stage: str, extra: dict | None = None) -> dict:
-    tags = {"git_commit": git_commit(), "dvc_stage": stage, "dvc_exp_name": os.environ.get("DVC_EXP_NAME", "")}
+    tags = {
+        "git_commit": git_commit(),
+        "dvc_stage": stage,
+        "dvc_exp_name": os.environ.get("DVC_EXP_NAME", ""),
+    }
     tags.update(extra or {})
     return tags
 
 
-def _log_batch(client, run_id: str, metrics: list[tuple[str, float, int]], params: dict | None = None) -> None:
+def _log_batch(
+    client, run_id: str, metrics: list[tuple[str, float, int]], params: dict | None = None
+) -> None:
     from mlflow.entities import Metric, Param
 
     now = int(time.time() * 1000)
@@ -103,7 +117,14 @@ def settings_params(settings) -> dict:
     }
 
 
-def log_cell(result, settings, stage: str, model_files: list[Path] = (), ensemble_model=None, extra_tags: dict | None = None) -> str:
+def log_cell(
+    result,
+    settings,
+    stage: str,
+    model_files: list[Path] = (),
+    ensemble_model=None,
+    extra_tags: dict | None = None,
+) -> str:
     """Log one finished cell (a :class:`fogl.experiments.CellResult`); returns the run id."""
     _quiet()
     import mlflow
@@ -117,18 +138,48 @@ def log_cell(result, settings, stage: str, model_files: list[Path] = (), ensembl
     tags = _tags(stage, {"cell": spec.label, **(extra_tags or {})})
     with mlflow.start_run(experiment_id=exp_id, run_name=spec.label, tags=tags) as run:
         rid = run.info.run_id
-        params = {f"cell.{k}": v for k, v in result.summary().items() if k in ("method", "variant", "r", "scenario", "backbone", "init")}
+        params = {
+            f"cell.{k}": v
+            for k, v in result.summary().items()
+            if k in ("method", "variant", "r", "scenario", "backbone", "init")
+        }
         params.update(settings_params(settings))
         metrics = []
         for h in result.history:
             step = h["round"] + 1
-            metrics += [("test_accuracy", h["accuracy"], step), ("mean_local_loss", h["mean_loss"], step), ("bytes_down", h["bytes_down"], step), ("bytes_up", h["bytes_up"], step)]
+            metrics += [
+                ("test_accuracy", h["accuracy"], step),
+                ("mean_local_loss", h["mean_loss"], step),
+                ("bytes_down", h["bytes_down"], step),
+                ("bytes_up", h["bytes_up"], step),
+            ]
         summary = result.summary()
-        for key in ("accuracy", "seconds", "bytes_down", "bytes_up", "step1_rounds", "ari_category", "ari_home_office"):
+        for key in (
+            "accuracy",
+            "seconds",
+            "bytes_down",
+            "bytes_up",
+            "step1_rounds",
+            "ari_category",
+            "ari_home_office",
+        ):
             if key in summary:
-                metrics.append((f"final_{key}" if key in ("accuracy",) else f"total_{key}" if key.startswith("bytes") else key, summary[key], 0))
+                metrics.append(
+                    (
+                        f"final_{key}"
+                        if key in ("accuracy",)
+                        else f"total_{key}"
+                        if key.startswith("bytes")
+                        else key,
+                        summary[key],
+                        0,
+                    )
+                )
         if result.fogl:
-            metrics += [("n_clusters", len(result.fogl["clusters"]), 0), ("n_eliminated", len(result.fogl["eliminated"]), 0)]
+            metrics += [
+                ("n_clusters", len(result.fogl["clusters"]), 0),
+                ("n_eliminated", len(result.fogl["eliminated"]), 0),
+            ]
         _log_batch(client, rid, metrics, params)
         with tempfile.TemporaryDirectory() as tmp:
             tmp = Path(tmp)
@@ -141,7 +192,12 @@ def log_cell(result, settings, stage: str, model_files: list[Path] = (), ensembl
 
                 size = ensemble_model.image_size
                 example = np.zeros((1, 4, size, size), dtype=np.float32)  # (B, depth+RGB, S, S)
-                mlflow.pytorch.log_model(ensemble_model, name="fogl_model", input_example=example, pip_requirements=["torch"])
+                mlflow.pytorch.log_model(
+                    ensemble_model,
+                    name="fogl_model",
+                    input_example=example,
+                    pip_requirements=["torch"],
+                )
             if result.fogl:
                 _log_fogl_children(client, exp_id, rid, result, tags, tmp, cross_evaluation_heatmap)
     return rid
@@ -156,22 +212,41 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
     client.log_artifact(parent_id, str(tmp / "step1.json"))
     last = fogl["step1"][-1]
     if last["matrix"] is not None:
-        heatmap(last["matrix"], last["labels"], names, tmp / "cross_evaluation.png", title=f"{result.spec.label}: M at Step-1 round {last['round'] + 1}")
+        heatmap(
+            last["matrix"],
+            last["labels"],
+            names,
+            tmp / "cross_evaluation.png",
+            title=f"{result.spec.label}: M at Step-1 round {last['round'] + 1}",
+        )
         client.log_artifact(parent_id, str(tmp / "cross_evaluation.png"))
     child_tags = dict(tags)  # nested=True adds the parent link
-    with mlflow.start_run(experiment_id=exp_id, run_name="step1", nested=True, tags=child_tags) as step1:
+    with mlflow.start_run(
+        experiment_id=exp_id, run_name="step1", nested=True, tags=child_tags
+    ) as step1:
         metrics = []
         for r, h in zip(fogl["step1"], result.history):
             step = r["round"] + 1
-            metrics += [("test_accuracy", h["accuracy"], step), ("n_clusters", len({k for k in r["labels"] if k >= 0}), step), ("n_eliminated", len(r["eliminated"]), step)]
+            metrics += [
+                ("test_accuracy", h["accuracy"], step),
+                ("n_clusters", len({k for k in r["labels"] if k >= 0}), step),
+                ("n_eliminated", len(r["eliminated"]), step),
+            ]
         _log_batch(client, step1.info.run_id, metrics, {"rounds": fogl["step1_rounds"]})
-        # every round's M is in step1.json; one picture (the last round, which Step 2 used) is enough
+        # every round's M is in step1.json; one picture (the last round, which Step 2 used) is
+        # enough
         client.log_artifact(step1.info.run_id, str(tmp / "step1.json"))
         if (tmp / "cross_evaluation.png").exists():
             client.log_artifact(step1.info.run_id, str(tmp / "cross_evaluation.png"))
     for c, members in enumerate(fogl["clusters"]):
-        with mlflow.start_run(experiment_id=exp_id, run_name=f"step2-cluster{c}", nested=True, tags=child_tags) as child:
-            params = {"members": members, "categories": [names[m] for m in members], "weight": fogl["cluster_weights"][c]}
+        with mlflow.start_run(
+            experiment_id=exp_id, run_name=f"step2-cluster{c}", nested=True, tags=child_tags
+        ) as child:
+            params = {
+                "members": members,
+                "categories": [names[m] for m in members],
+                "weight": fogl["cluster_weights"][c],
+            }
             acc = fogl.get("cluster_accuracy", [None] * len(fogl["clusters"]))[c]
             _log_batch(client, child.info.run_id, [("cluster_model_test_accuracy", acc, 0)], params)
 
@@ -187,13 +262,30 @@ def free_port() -> int:
 
 
 @contextlib.contextmanager
-def served_store(store: Path, cwd: Path | None = None, env: dict | None = None, wait_s: float = 120.0):
+def served_store(
+    store: Path, cwd: Path | None = None, env: dict | None = None, wait_s: float = 120.0
+):
     """``mlflow server`` over the sqlite ``store`` on a free 127.0.0.1 port; yields its base URL
     once ``/health`` answers, and stops the server on exit."""
     port = free_port()
     base = f"http://127.0.0.1:{port}"
-    cmd = [sys.executable, "-m", "mlflow", "server", "--backend-store-uri", f"sqlite:///{Path(store).resolve()}", "--host", "127.0.0.1", "--port", str(port), "--workers", "1"]
-    server = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    cmd = [
+        sys.executable,
+        "-m",
+        "mlflow",
+        "server",
+        "--backend-store-uri",
+        f"sqlite:///{Path(store).resolve()}",
+        "--host",
+        "127.0.0.1",
+        "--port",
+        str(port),
+        "--workers",
+        "1",
+    ]
+    server = subprocess.Popen(
+        cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     try:
         t0 = time.time()
         while True:
@@ -202,7 +294,9 @@ def served_store(store: Path, cwd: Path | None = None, env: dict | None = None, 
                 break
             except OSError:
                 if time.time() - t0 > wait_s:
-                    raise RuntimeError(f"mlflow server over {store} did not answer at {base} within {wait_s:.0f} s") from None
+                    raise RuntimeError(
+                        f"mlflow server over {store} did not answer at {base} within {wait_s:.0f} s"
+                    ) from None
                 time.sleep(1)
         yield base
     finally:
@@ -211,8 +305,14 @@ def served_store(store: Path, cwd: Path | None = None, env: dict | None = None, 
 
 
 def rest(base: str, path: str, body: dict | None = None) -> dict:
-    """One call of MLflow's REST API (``/api/2.0/mlflow/<path>``): POST ``body``, or GET without one."""
+    """One call of MLflow's REST API (``/api/2.0/mlflow/<path>``): POST ``body``, or GET without
+    one."""
     data = json.dumps(body).encode() if body is not None else None
-    req = urllib.request.Request(f"{base}/api/2.0/mlflow/{path}", data=data, headers={"Content-Type": "application/json"}, method="POST" if body is not None else "GET")
+    req = urllib.request.Request(
+        f"{base}/api/2.0/mlflow/{path}",
+        data=data,
+        headers={"Content-Type": "application/json"},
+        method="POST" if body is not None else "GET",
+    )
     with urllib.request.urlopen(req, timeout=30) as r:
         return json.loads(r.read())

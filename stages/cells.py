@@ -50,13 +50,24 @@ def main() -> None:
         init_store()  # once, before the pool: only this process writes to the store
     models_root, cells_root = Path("results/models") / group, Path("results/cells") / group
     with atomic_dir(models_root) as models, atomic_dir(cells_root) as out:
-        job = PoolJob("params.yaml", str(CORNELL), str(JACQUARD), models_dir=str(models), max_model_mb=cfg["max_model_mb"])
+        job = PoolJob(
+            "params.yaml",
+            str(CORNELL),
+            str(JACQUARD),
+            models_dir=str(models),
+            max_model_mb=cfg["max_model_mb"],
+        )
         results = run_cells(groups[group], job, cfg["workers"], on_result, desc=group)
-        records = [r.summary() | {"history": r.history, "fogl": r.fogl, "models_note": r.models_note} for r in results]
+        records = [
+            r.summary() | {"history": r.history, "fogl": r.fogl, "models_note": r.models_note}
+            for r in results
+        ]
         write_json(out / "cells.json", {"group": group, "cells": records})
     total = sum(r.seconds for r in results)
     accuracies = ", ".join(
-        f"{r.spec.method}{'/' + r.spec.variant if r.spec.variant != 'none' else ''} {r.accuracy:.1f}%" for r in results
+        f"{r.spec.method}{'/' + r.spec.variant if r.spec.variant != 'none' else ''} "
+        f"{r.accuracy:.1f}%"
+        for r in results
     )
     print(f"cells@{group}: {len(results)} cells, {total:.0f} s of compute; {accuracies}")
 

@@ -44,7 +44,14 @@ def main() -> None:
     states = [torch.load(f, weights_only=True) for f in files]
     history = [asdict(h) for h in step1.history] + step2["history"]
     res = FoglResult(
-        history, len(step1.history), step1.rounds, step2["clusters"], step2["eliminated"], states, step2["weights"], step1.state
+        history,
+        len(step1.history),
+        step1.rounds,
+        step2["clusters"],
+        step2["eliminated"],
+        states,
+        step2["weights"],
+        step1.state,
     )
     record = fogl_record(env, res)
     fogl_acc = ensemble_accuracy(env.model, states, env.test, step2["weights"])
@@ -83,12 +90,24 @@ def main() -> None:
     if mlflow:
         from fogl.tracking import log_cell
 
-        model = ensemble_from_states(lambda: build_model(focus.settings.model), states, step2["weights"])
-        log_cell(result, focus.settings, stage="ensemble", model_files=files, ensemble_model=model, extra_tags={"focus": "fogl"})
-        base_result = CellResult.from_history(replace(spec, variant="none"), base["accuracy"], base["history"])
+        model = ensemble_from_states(
+            lambda: build_model(focus.settings.model), states, step2["weights"]
+        )
+        log_cell(
+            result,
+            focus.settings,
+            stage="ensemble",
+            model_files=files,
+            ensemble_model=model,
+            extra_tags={"focus": "fogl"},
+        )
+        base_result = CellResult.from_history(
+            replace(spec, variant="none"), base["accuracy"], base["history"]
+        )
         log_cell(base_result, focus.settings, stage="baseline", extra_tags={"focus": "baseline"})
     print(
-        f"ensemble: {spec.label} {fogl_acc:.2f}% vs base {base['accuracy']:.2f}% ({metrics['n_clusters']} clusters, "
+        f"ensemble: {spec.label} {fogl_acc:.2f}% vs base {base['accuracy']:.2f}% "
+        f"({metrics['n_clusters']} clusters, "
         f"{metrics['n_eliminated']} eliminated, Step 1 {metrics['step1_rounds']} rounds)"
     )
 

@@ -23,9 +23,14 @@ def read_params(p: Params):
 def main() -> None:
     spec, settings = read_params(Params.load())
     focus = focus_run(replace(spec, variant="none"), settings)
-    res = run_rounds(focus.strategy, focus.env, focus.start, focus.schedule, progress=progress(spec.method))
+    res = run_rounds(
+        focus.strategy, focus.env, focus.start, focus.schedule, progress=progress(spec.method)
+    )
     final = res.history[-1].accuracy
-    write_json(OUT, {"cell": focus.spec.label, "accuracy": final, "history": [asdict(h) for h in res.history]})
+    write_json(
+        OUT,
+        {"cell": focus.spec.label, "accuracy": final, "history": [asdict(h) for h in res.history]},
+    )
     print(f"baseline: {focus.spec.label} {final:.2f}% after {focus.schedule.rounds} rounds")
 
 

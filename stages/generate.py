@@ -50,12 +50,28 @@ def read_params(p: Params) -> GenerateConfig:
 def main() -> None:
     cfg = read_params(Params.load())
     with atomic_dir(CORNELL_OUT) as tmp:
-        write_synthetic_cornell(tmp, cfg.seed, cfg.cornell_views_per_object, cfg.workers, progress("render cornell", "img"))
+        write_synthetic_cornell(
+            tmp,
+            cfg.seed,
+            cfg.cornell_views_per_object,
+            cfg.workers,
+            progress("render cornell", "img"),
+        )
     with atomic_dir(JACQUARD_OUT) as tmp:
-        n_jacquard = write_synthetic_jacquard(tmp, cfg.seed, cfg.jacquard_objects, cfg.jacquard_scenes_per_object, cfg.workers, progress("render jacquard", "img"))
+        n_jacquard = write_synthetic_jacquard(
+            tmp,
+            cfg.seed,
+            cfg.jacquard_objects,
+            cfg.jacquard_scenes_per_object,
+            cfg.workers,
+            progress("render jacquard", "img"),
+        )
     write_contact_sheet(CORNELL_OUT, SHEET)
     mb = (directory_size_bytes(CORNELL_OUT) + directory_size_bytes(JACQUARD_OUT)) / 1e6
-    print(f"generate: 885 Cornell-layout images, {n_jacquard} Jacquard-layout scenes, {mb:.1f} MB on disk; contact sheet {SHEET}")
+    print(
+        f"generate: 885 Cornell-layout images, {n_jacquard} Jacquard-layout scenes, {mb:.1f} MB "
+        f"on disk; contact sheet {SHEET}"
+    )
 
 
 if __name__ == "__main__":

@@ -23,7 +23,15 @@ def read_params(p: Params) -> tuple[PartitionConfig, float]:
 def main() -> None:
     cfg, r = read_params(Params.load())
     categories = load_prepared(PREPARED).categories
-    partition = make_partition(categories, cfg.n_robots, cfg.robot_categories, r, cfg.test_fraction, cfg.val_fraction, cfg.seed)
+    partition = make_partition(
+        categories,
+        cfg.n_robots,
+        cfg.robot_categories,
+        r,
+        cfg.test_fraction,
+        cfg.val_fraction,
+        cfg.seed,
+    )
     stats = shard_statistics(partition, categories)
     with atomic_dir(OUT) as tmp:
         write_json(tmp / "shards.json", partition)
@@ -33,7 +41,11 @@ def main() -> None:
             writer.writerows(stats)
     sizes = [s["n_train"] + s["n_validation"] for s in stats]
     share = sum(s["dominant_share"] for s in stats) / len(stats)
-    print(f"partition: r={r}, {len(stats)} robots holding {min(sizes)}-{max(sizes)} images (mean dominant share {share:.2f}), test {len(partition['test'])}, auxiliary {len(partition['auxiliary'])}")
+    print(
+        f"partition: r={r}, {len(stats)} robots holding {min(sizes)}-{max(sizes)} images (mean "
+        f"dominant share {share:.2f}), test {len(partition['test'])}, auxiliary "
+        f"{len(partition['auxiliary'])}"
+    )
 
 
 if __name__ == "__main__":

@@ -37,7 +37,9 @@ def prepared_sheet(prepared: dict, out: Path) -> None:
         i = first[key]
         rgb = prepared["rgb"][i].transpose(1, 2, 0)
         big = cv2.resize(rgb, None, fx=SHEET_ZOOM, fy=SHEET_ZOOM, interpolation=cv2.INTER_NEAREST)
-        tiles.append(draw_rectangles(big, (prepared["rectangles"][i] + 0.5) * SHEET_ZOOM - 0.5, thickness=1))
+        tiles.append(
+            draw_rectangles(big, (prepared["rectangles"][i] + 0.5) * SHEET_ZOOM - 0.5, thickness=1)
+        )
         labels.append(display_name(key))
     sheet = contact_sheet(tiles, labels, columns=8, tile_px=big.shape[1])
     with atomic_file(out, "wb") as f:
@@ -50,19 +52,53 @@ def read_params(p: Params) -> tuple[DataConfig, PrepareConfig]:
 
 def main() -> None:
     data, cfg = read_params(Params.load())
-    cornell = prepare_cornell_folder(data.cornell_dir, cfg.cornell_crop_px, cfg.size_px, data.category_map, progress("prepare cornell", "img"))
-    jacquard = prepare_jacquard_folder(data.jacquard_dir, cfg.jacquard_crop_px, cfg.size_px, data.jacquard_depth, progress("prepare jacquard", "img"))
-    for out, prepared, source, crop in ((CORNELL_OUT, cornell, data.cornell_dir, cfg.cornell_crop_px), (JACQUARD_OUT, jacquard, data.jacquard_dir, cfg.jacquard_crop_px)):
-        meta = {"source": str(source), "crop_px": crop, "size_px": cfg.size_px, "images": len(prepared["rgb"]), "counts": prepared["counts"]}
+    cornell = prepare_cornell_folder(
+        data.cornell_dir,
+        cfg.cornell_crop_px,
+        cfg.size_px,
+        data.category_map,
+        progress("prepare cornell", "img"),
+    )
+    jacquard = prepare_jacquard_folder(
+        data.jacquard_dir,
+        cfg.jacquard_crop_px,
+        cfg.size_px,
+        data.jacquard_depth,
+        progress("prepare jacquard", "img"),
+    )
+    for out, prepared, source, crop in (
+        (CORNELL_OUT, cornell, data.cornell_dir, cfg.cornell_crop_px),
+        (JACQUARD_OUT, jacquard, data.jacquard_dir, cfg.jacquard_crop_px),
+    ):
+        meta = {
+            "source": str(source),
+            "crop_px": crop,
+            "size_px": cfg.size_px,
+            "images": len(prepared["rgb"]),
+            "counts": prepared["counts"],
+        }
         with atomic_dir(out) as tmp:
-            write_prepared(tmp, prepared["rgb"], prepared["depth"], prepared["rectangles"], prepared["index"], meta)
+            write_prepared(
+                tmp,
+                prepared["rgb"],
+                prepared["depth"],
+                prepared["rectangles"],
+                prepared["index"],
+                meta,
+            )
     counts = Counter(cornell["counts"])
     with atomic_file(TABLE_OUT) as f:
-        f.write(f"# Recategorised Cornell: Table I of the paper with our counts\n\nSource: `{data.cornell_dir}`, {sum(counts.values())} images.\n\n")
+        f.write(
+            "# Recategorised Cornell: Table I of the paper with our counts\n\nSource: "
+            f"`{data.cornell_dir}`, {sum(counts.values())} images.\n\n"
+        )
         f.write(table_i_markdown(counts) + "\n")
     prepared_sheet(cornell, SHEET)
     rects = np.array([len(r) for r in cornell["rectangles"]])
-    print(f"prepare: {len(cornell['rgb'])} Cornell images ({rects.mean():.1f} positive rectangles each) and {len(jacquard['rgb'])} Jacquard scenes at {cfg.size_px} px")
+    print(
+        f"prepare: {len(cornell['rgb'])} Cornell images ({rects.mean():.1f} positive rectangles "
+        f"each) and {len(jacquard['rgb'])} Jacquard scenes at {cfg.size_px} px"
+    )
 
 
 if __name__ == "__main__":

@@ -22,13 +22,21 @@ def read_params(p: Params):
 
 def main() -> None:
     focus = focus_run(*read_params(Params.load()))
-    step1 = run_step1(focus.strategy, focus.fogl_config, focus.env, focus.start, focus.schedule, progress("step 1"))
+    step1 = run_step1(
+        focus.strategy,
+        focus.fogl_config,
+        focus.env,
+        focus.start,
+        focus.schedule,
+        progress("step 1"),
+    )
     with atomic_dir(OUT) as tmp:
         save_step1(tmp, step1)
     last = step1.rounds[-1]
     clusters = len({label for label in last.labels if label >= 0})
     print(
-        f"step1: {len(step1.history)} rounds, {clusters} clusters, eliminated {sorted(last.eliminated)}, "
+        f"step1: {len(step1.history)} rounds, {clusters} clusters, eliminated "
+        f"{sorted(last.eliminated)}, "
         f"global model {step1.history[-1].accuracy:.2f}%"
     )
 

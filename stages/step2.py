@@ -26,7 +26,9 @@ def read_params(p: Params):
 def main() -> None:
     focus = focus_run(*read_params(Params.load()))
     step1 = load_step1(STEP1)
-    states, weights, history = run_step2(focus.strategy, focus.fogl_config, focus.env, step1, focus.schedule, progress("step 2"))
+    states, weights, history = run_step2(
+        focus.strategy, focus.fogl_config, focus.env, step1, focus.schedule, progress("step 2")
+    )
     clusters, eliminated = step2_clusters(focus.env.robots, step1.labels)
     with atomic_dir(OUT) as tmp:
         for k, state in enumerate(states):

@@ -50,7 +50,13 @@ def main() -> None:
     paper = load_paper()
     ours = {}
     with atomic_dir(OUT) as tmp:
-        side = ["# Paper versus ours", "", "Grasp accuracy (%), ours / paper. Ours: the synthetic Cornell-format benchmark at the default scale (see the README).", ""]
+        side = [
+            "# Paper versus ours",
+            "",
+            "Grasp accuracy (%), ours / paper. Ours: the synthetic Cornell-format benchmark at "
+            "the default scale (see the README).",
+            "",
+        ]
         for table in TABLES:
             values = table_values(table, accuracy)
             for row, vals in zip(table.rows, values):
@@ -64,15 +70,24 @@ def main() -> None:
         claims = check_claims(paper, ours)
         checked = ["| claim | paper | ours | holds here |", "|---|---|---|---|"]
         for c in claims:
-            verdict = "n/a" if c["holds_in_ours"] is None else ("yes" if c["holds_in_ours"] else "no")
+            verdict = (
+                "n/a" if c["holds_in_ours"] is None else ("yes" if c["holds_in_ours"] else "no")
+            )
             checked.append(f"| {c['claim']} | {c['paper']:.2f} | {c['ours']:.2f} | {verdict} |")
-        (tmp / "paper_vs_ours.md").write_text("\n".join(side + ["## The paper's claims, checked", ""] + checked) + "\n")
-        (tmp / "claims.md").write_text("# The paper's claims, checked\n\n" + "\n".join(checked) + "\n")
+        (tmp / "paper_vs_ours.md").write_text(
+            "\n".join(side + ["## The paper's claims, checked", ""] + checked) + "\n"
+        )
+        (tmp / "claims.md").write_text(
+            "# The paper's claims, checked\n\n" + "\n".join(checked) + "\n"
+        )
         write_json(tmp / "claims.json", claims)
         (tmp / "fogl_summary.md").write_text(fogl_summary(cells))
         baseline_curves(cells, tmp / "learning_curves.png")
     held = sum(bool(c["holds_in_ours"]) for c in claims)
-    print(f"tables: Tables II-VI from {len(accuracy)} cells; {held} of {len(claims)} of the paper's claims hold here")
+    print(
+        f"tables: Tables II-VI from {len(accuracy)} cells; {held} of {len(claims)} of the paper's "
+        "claims hold here"
+    )
 
 
 if __name__ == "__main__":

@@ -3,7 +3,12 @@ import pytest
 from fogl.config import Params, PartitionConfig, PrepareConfig, non_iid_ratio
 from fogl.errors import ConfigError
 
-BASE = {"seed": 0, "r": 0.5, "partition": {"n_robots": 20, "test_fraction": 0.2, "val_fraction": 0.1}, "prepare": {"size_px": 32, "cornell_crop_px": 240, "jacquard_crop_px": 512}}
+BASE = {
+    "seed": 0,
+    "r": 0.5,
+    "partition": {"n_robots": 20, "test_fraction": 0.2, "val_fraction": 0.1},
+    "prepare": {"size_px": 32, "cornell_crop_px": 240, "jacquard_crop_px": 512},
+}
 
 
 def with_value(path, value):
@@ -31,7 +36,11 @@ def test_valid_params():
         (("partition", "n_robots"), 0, r"partition.n_robots = 0 must be >= 1"),
         (("partition", "n_robots"), True, r"partition.n_robots = True must be of type int"),
         (("partition", "test_fraction"), 1.0, r"partition.test_fraction = 1.0 must be < 1.0"),
-        (("partition", "robot_categories"), ["bottle", "teapot"], r"unknown categories \['teapot'\]"),
+        (
+            ("partition", "robot_categories"),
+            ["bottle", "teapot"],
+            r"unknown categories \['teapot'\]",
+        ),
     ],
 )
 def test_bad_values_name_the_key(path, value, message):
@@ -75,7 +84,9 @@ def test_step1_cap_must_leave_room_for_step2():
 
     p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
     p.data["fogl"]["step1_max_rounds"] = p.data["train"]["rounds"]
-    with pytest.raises(ConfigError, match="fogl.step1_max_rounds = .* leaves no round for FOGL's Step 2"):
+    with pytest.raises(
+        ConfigError, match="fogl.step1_max_rounds = .* leaves no round for FOGL's Step 2"
+    ):
         Settings.from_params(p)
     p.data["fogl"]["step1_max_rounds"] = 1
     p.data["regressors"]["step1_max_rounds"] = p.data["regressors"]["rounds"]
@@ -90,7 +101,9 @@ def test_training_precision_is_checked_and_reaches_both_budgets():
 
     p = Params.load(Path(__file__).resolve().parents[1] / "params.yaml")
     p.data["train"]["precision"] = "float16"
-    with pytest.raises(ConfigError, match=r"train.precision = 'float16' must be one of \['float32', 'bfloat16'\]"):
+    with pytest.raises(
+        ConfigError, match=r"train.precision = 'float16' must be one of \['float32', 'bfloat16'\]"
+    ):
         Settings.from_params(p)
     p.data["train"]["precision"] = "bfloat16"
     s = Settings.from_params(p)

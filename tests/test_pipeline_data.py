@@ -41,7 +41,8 @@ REAL_LAYOUT_NAMES = {"Mug": 10, "Razor": 10, "Scissors": 10, "Shoe": 10, "Staple
 
 
 def real_layout_folder(root, fixtures, names):
-    """A Cornell-layout folder of real fixture images (reused under several ids) with hand-written rectangles."""
+    """A Cornell-layout folder of real fixture images (reused under several ids) with hand-written
+    rectangles."""
     folder = root / "01"
     folder.mkdir(parents=True)
     lines, image_id = [], 100
@@ -51,7 +52,15 @@ def real_layout_folder(root, fixtures, names):
             src = fixtures / "cornell" / "01" / f"pcd{100 + image_id % 2:04d}"
             for suffix in ("r.png", "d.tiff"):
                 shutil.copy(f"{src}{suffix}", folder / f"pcd{image_id:04d}{suffix}")
-            grasps = np.column_stack([rng.uniform(290, 350, 3), rng.uniform(210, 270, 3), rng.uniform(-1.5, 1.5, 3), [40] * 3, [20] * 3])
+            grasps = np.column_stack(
+                [
+                    rng.uniform(290, 350, 3),
+                    rng.uniform(210, 270, 3),
+                    rng.uniform(-1.5, 1.5, 3),
+                    [40] * 3,
+                    [20] * 3,
+                ]
+            )
             write_rectangles(folder / f"pcd{image_id:04d}cpos.txt", grasps_to_rectangles(grasps))
             lines.append(f"{image_id} {len(lines) // 4} {name} 0")
             image_id += 1
@@ -64,7 +73,10 @@ def test_data_stages_on_a_real_cornell_layout_folder(tmp_path, fixtures):
     override = {
         "r": 0.5,
         "data": {"cornell_dir": str(real), "jacquard_dir": str(fixtures / "jacquard")},
-        "partition": {"n_robots": 4, "robot_categories": ["cup&bowl", "shaver", "scissors", "shoes"]},
+        "partition": {
+            "n_robots": 4,
+            "robot_categories": ["cup&bowl", "shaver", "scissors", "shoes"],
+        },
     }
     repo = make_repo_copy(tmp_path / "repo", override)
     out = run(["dvc", "repro", "partition"], repo)
@@ -80,7 +92,10 @@ def test_data_stages_on_a_real_cornell_layout_folder(tmp_path, fixtures):
 
 def test_unknown_object_name_fails_cleanly_without_outputs(tmp_path, fixtures):
     real = real_layout_folder(tmp_path / "real-cornell", fixtures, {"Mug": 4, "Teapot": 2})
-    repo = make_repo_copy(tmp_path / "repo", {"data": {"cornell_dir": str(real), "jacquard_dir": str(fixtures / "jacquard")}})
+    repo = make_repo_copy(
+        tmp_path / "repo",
+        {"data": {"cornell_dir": str(real), "jacquard_dir": str(fixtures / "jacquard")}},
+    )
     (repo / "reports" / "recategorisation.md").unlink(missing_ok=True)
     proc = run(["python", "stages/prepare.py"], repo, check=False)
     assert proc.returncode == 2
@@ -91,7 +106,14 @@ def test_unknown_object_name_fails_cleanly_without_outputs(tmp_path, fixtures):
 
 def test_out_of_range_r_fails_cleanly(tmp_path, fixtures):
     real = real_layout_folder(tmp_path / "real-cornell", fixtures, REAL_LAYOUT_NAMES)
-    override = {"r": 1.5, "data": {"cornell_dir": str(real), "jacquard_dir": str(fixtures / "jacquard")}, "partition": {"n_robots": 4, "robot_categories": ["cup&bowl", "shaver", "scissors", "shoes"]}}
+    override = {
+        "r": 1.5,
+        "data": {"cornell_dir": str(real), "jacquard_dir": str(fixtures / "jacquard")},
+        "partition": {
+            "n_robots": 4,
+            "robot_categories": ["cup&bowl", "shaver", "scissors", "shoes"],
+        },
+    }
     repo = make_repo_copy(tmp_path / "repo", override)
     run(["python", "stages/prepare.py"], repo)
     proc = run(["python", "stages/partition.py"], repo, check=False)

@@ -43,14 +43,27 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         for row in rows[1:]:
             for value in row[1:]:
                 assert value == "-" or 0.0 <= float(value) <= 100.0
-        assert (repo / "reports" / "tables" / f"table{table.number}.tex").read_text().startswith("\\begin{table}")
-        assert "| Algorithm |" in (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
+        assert (
+            (repo / "reports" / "tables" / f"table{table.number}.tex")
+            .read_text()
+            .startswith("\\begin{table}")
+        )
+        assert (
+            "| Algorithm |" in (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
+        )
     side = (repo / "reports" / "tables" / "paper_vs_ours.md").read_text()
     assert "The paper's claims, checked" in side and "92.16" in side
     assert "| fogl-fedavg r=1 |" in (repo / "reports" / "tables" / "fogl_summary.md").read_text()
     assert (repo / "reports" / "tables" / "learning_curves.png").stat().st_size > 0
     metrics = json.loads((repo / "reports" / "metrics.json").read_text())
-    for key in ("fogl_accuracy", "base_accuracy", "step1_rounds", "n_clusters", "eliminated", "ari_category"):
+    for key in (
+        "fogl_accuracy",
+        "base_accuracy",
+        "step1_rounds",
+        "n_clusters",
+        "eliminated",
+        "ari_category",
+    ):
         assert key in metrics
 
     # a variant reruns only the focus path
@@ -66,22 +79,51 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         runs = []
         token = None
         while True:
-            page = rest(base, "runs/search", {"experiment_ids": [exp["experiment_id"]], "max_results": 1000, **({"page_token": token} if token else {})})
+            page = rest(
+                base,
+                "runs/search",
+                {
+                    "experiment_ids": [exp["experiment_id"]],
+                    "max_results": 1000,
+                    **({"page_token": token} if token else {}),
+                },
+            )
             runs += page.get("runs", [])
             token = page.get("next_page_token")
             if not token:
                 break
         names = [r["info"]["run_name"] for r in runs]
         cells = [r for r in runs if any(t["key"] == "cell" for t in r["data"].get("tags", []))]
-        assert len({n for n in names if "|" in n}) >= 230  # every cell of the sweep (and the focus runs)
-        fogl_run = next(r for r in cells if r["info"]["run_name"].startswith("fogl-fedavg|r=1|server=none"))
-        history = rest(base, f"metrics/get-history?run_id={fogl_run['info']['run_id']}&metric_key=test_accuracy")["metrics"]
+        assert (
+            len({n for n in names if "|" in n}) >= 230
+        )  # every cell of the sweep (and the focus runs)
+        fogl_run = next(
+            r for r in cells if r["info"]["run_name"].startswith("fogl-fedavg|r=1|server=none")
+        )
+        history = rest(
+            base,
+            f"metrics/get-history?run_id={fogl_run['info']['run_id']}&metric_key=test_accuracy",
+        )["metrics"]
         assert [m["step"] for m in history] == [1, 2]
-        files = {f["path"] for f in rest(base, f"artifacts/list?run_id={fogl_run['info']['run_id']}")["files"]}
+        files = {
+            f["path"]
+            for f in rest(base, f"artifacts/list?run_id={fogl_run['info']['run_id']}")["files"]
+        }
         assert {"history.json", "step1.json", "cross_evaluation.png", "models"} <= files
-        children = [r for r in runs if any(t["key"] == "mlflow.parentRunId" and t["value"] == fogl_run["info"]["run_id"] for t in r["data"].get("tags", []))]
-        assert "step1" in {c["info"]["run_name"] for c in children} and any(c["info"]["run_name"].startswith("step2-cluster") for c in children)
+        children = [
+            r
+            for r in runs
+            if any(
+                t["key"] == "mlflow.parentRunId" and t["value"] == fogl_run["info"]["run_id"]
+                for t in r["data"].get("tags", [])
+            )
+        ]
+        assert "step1" in {c["info"]["run_name"] for c in children} and any(
+            c["info"]["run_name"].startswith("step2-cluster") for c in children
+        )
         tags = {t["key"]: t["value"] for t in fogl_run["data"]["tags"]}
         assert tags["dvc_stage"].startswith("cells@") and len(tags["git_commit"]) == 40
         focus = [r for r in runs if any(t["key"] == "focus" for t in r["data"].get("tags", []))]
-        assert any(any(t["key"] == "dvc_exp_name" and t["value"] for t in r["data"]["tags"]) for r in focus)
+        assert any(
+            any(t["key"] == "dvc_exp_name" and t["value"] for t in r["data"]["tags"]) for r in focus
+        )

@@ -17,7 +17,9 @@ PARAMS = yaml.safe_load((ROOT / "params.yaml").read_text())
 def test_sweep_stages_match_the_library_groups():
     assert DVC["stages"]["cells"]["foreach"] == list(sweep_groups())
     deps = DVC["stages"]["tables"]["deps"]
-    assert [d for d in deps if d.startswith("results/cells/")] == [f"results/cells/{g}" for g in sweep_groups()]
+    assert [d for d in deps if d.startswith("results/cells/")] == [
+        f"results/cells/{g}" for g in sweep_groups()
+    ]
 
 
 def test_stage_scripts_and_deps_exist():
@@ -41,14 +43,15 @@ def test_declared_params_exist():
 
 
 def test_focus_path_does_not_feed_the_tables():
-    """`dvc exp run -S r=...` must leave the sweep cached: no sweep stage reads r or the focus shards."""
+    """`dvc exp run -S r=...` must leave the sweep cached: no sweep stage reads r or the focus
+    shards."""
     for name in ("cells", "tables"):
         stage = DVC["stages"][name].get("do", DVC["stages"][name])
         assert "r" not in stage.get("params", []) and "algorithm" not in stage.get("params", [])
         assert "data/shards" not in stage.get("deps", [])
 
 
-# ------------------------------------------------------------------ deps and params that cannot drift
+# ---------------------------------------------------------------- deps and params that cannot drift
 
 
 def _module_file(name: str) -> Path | None:
@@ -116,7 +119,11 @@ def deps_drift(stage: dict) -> list[str]:
     (file or folder) that holds a module it does not run."""
     closure = import_closure(_script(stage))
     deps = [d.rstrip("/") for d in stage.get("deps", []) if d.startswith("fogl/")]
-    problems = [f"{f} is run but not a dep" for f in sorted(closure) if not any(f == d or f.startswith(d + "/") for d in deps)]
+    problems = [
+        f"{f} is run but not a dep"
+        for f in sorted(closure)
+        if not any(f == d or f.startswith(d + "/") for d in deps)
+    ]
     for d in deps:
         path = ROOT / d
         modules = [str(p.relative_to(ROOT)) for p in path.rglob("*.py")] if path.is_dir() else [d]
@@ -132,7 +139,9 @@ def params_read(stage: dict) -> set[str]:
 
     from fogl.config import Params
 
-    spec = importlib.util.spec_from_file_location(f"stage_{Path(_script(stage)).stem}", ROOT / _script(stage))
+    spec = importlib.util.spec_from_file_location(
+        f"stage_{Path(_script(stage)).stem}", ROOT / _script(stage)
+    )
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     p = Params.load(ROOT / "params.yaml")
@@ -144,8 +153,16 @@ def params_drift(stage: dict) -> list[str]:
     listed = [str(k) for k in stage.get("params", [])]
     reads = params_read(stage)
     covered = lambda key, entry: key == entry or key.startswith(entry + ".")  # noqa: E731
-    problems = [f"reads {k} but does not list it" for k in sorted(reads) if not any(covered(k, e) for e in listed)]
-    problems += [f"lists {e} but reads nothing under it" for e in listed if not any(covered(k, e) for k in reads)]
+    problems = [
+        f"reads {k} but does not list it"
+        for k in sorted(reads)
+        if not any(covered(k, e) for e in listed)
+    ]
+    problems += [
+        f"lists {e} but reads nothing under it"
+        for e in listed
+        if not any(covered(k, e) for k in reads)
+    ]
     return problems
 
 
@@ -166,4 +183,6 @@ def test_the_drift_checks_fail_when_a_dep_or_a_param_is_dropped():
     assert any("holds" in p for p in deps_drift(dict(stage, deps=stage["deps"] + ["fogl/data"])))
     dropped = dict(stage, params=[p for p in stage["params"] if p != "regressors"])
     assert any(p.startswith("reads regressors.") for p in params_drift(dropped))
-    assert "lists r but reads nothing under it" in params_drift(dict(stage, params=stage["params"] + ["r"]))
+    assert "lists r but reads nothing under it" in params_drift(
+        dict(stage, params=stage["params"] + ["r"])
+    )

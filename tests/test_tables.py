@@ -18,20 +18,48 @@ def test_230_unique_cells_in_one_group_per_table():
 def test_shared_cells_are_the_same_run():
     t2, t3, t4, t5, t6 = TABLES
     iid = lambda t: next(c for c in t.columns if c.name.endswith("IID"))  # noqa: E731
-    assert cell_for(t2, "FedAvg", iid(t2)) == cell_for(t3, "FedAvg", iid(t3)) == cell_for(t4, "FedAvg", iid(t4))
+    assert (
+        cell_for(t2, "FedAvg", iid(t2))
+        == cell_for(t3, "FedAvg", iid(t3))
+        == cell_for(t4, "FedAvg", iid(t4))
+    )
     assert cell_for(t5, "FOGL-Nova", t5.columns[0]) == cell_for(t2, "FOGL-Nova", t2.columns[0])
-    assert cell_for(t6, "FOGL-Dfusion", t6.columns[4]) == cell_for(t3, "FOGL-Dfusion", t3.columns[0])
+    assert cell_for(t6, "FOGL-Dfusion", t6.columns[4]) == cell_for(
+        t3, "FOGL-Dfusion", t3.columns[0]
+    )
     assert cell_for(t6, "Oracle", t6.columns[4]) == cell_for(t2, "Oracle", t2.columns[0])
-    assert cell_for(t3, "FOGL-Avg", iid(t3)) != cell_for(t2, "FOGL-Avg", iid(t2))  # FOGL uses the server set
-    assert cell_for(t2, "Oracle", t2.columns[1]) is None and cell_for(t5, "FedDfusion", t5.columns[0]) is None
+    assert cell_for(t3, "FOGL-Avg", iid(t3)) != cell_for(
+        t2, "FOGL-Avg", iid(t2)
+    )  # FOGL uses the server set
+    assert (
+        cell_for(t2, "Oracle", t2.columns[1]) is None
+        and cell_for(t5, "FedDfusion", t5.columns[0]) is None
+    )
 
 
 def test_csv_layout_matches_the_paper():
     t5 = TABLES[3]
     rows = render_csv_rows(t5, table_values(t5, {}))
-    assert rows[0] == ["algorithm", "scratch/IID", "scratch/r=1.0", "cornell/IID", "cornell/r=1.0", "jacquard/IID", "jacquard/r=1.0"]
+    assert rows[0] == [
+        "algorithm",
+        "scratch/IID",
+        "scratch/r=1.0",
+        "cornell/IID",
+        "cornell/r=1.0",
+        "jacquard/IID",
+        "jacquard/r=1.0",
+    ]
     assert rows[3][:3] == ["FedDfusion", "-", "-"]
-    assert [r[0] for r in render_csv_rows(TABLES[0], table_values(TABLES[0], {}))[1:]] == ["Oracle", "Ensemble", "FedAvg", "FedProx", "FedNova", "FOGL-Avg", "FOGL-Prox", "FOGL-Nova"]
+    assert [r[0] for r in render_csv_rows(TABLES[0], table_values(TABLES[0], {}))[1:]] == [
+        "Oracle",
+        "Ensemble",
+        "FedAvg",
+        "FedProx",
+        "FedNova",
+        "FOGL-Avg",
+        "FOGL-Prox",
+        "FOGL-Nova",
+    ]
 
 
 def test_every_paper_number_has_a_cell_and_every_dash_none():
@@ -39,7 +67,9 @@ def test_every_paper_number_has_a_cell_and_every_dash_none():
     for t in TABLES:
         for row in t.rows:
             for c in t.columns:
-                assert ((t.number, row, c.name) in paper and paper[(t.number, row, c.name)] is not None) == (cell_for(t, row, c) is not None), (t.number, row, c.name)
+                assert (
+                    (t.number, row, c.name) in paper and paper[(t.number, row, c.name)] is not None
+                ) == (cell_for(t, row, c) is not None), (t.number, row, c.name)
 
 
 def test_claim_checks_reproduce_the_papers_own_figures():

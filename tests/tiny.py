@@ -52,8 +52,24 @@ def tiny_prepared(per_category: int = 8, seed: int = 0) -> PreparedDataset:
     n = len(labels)
     rgb = rng.integers(0, 255, (n, 3, SIZE, SIZE), dtype=np.uint8)
     depth = rng.normal(0, 0.1, (n, 1, SIZE, SIZE)).astype(np.float32)
-    rects = [grasps_to_rectangles(np.column_stack([rng.uniform(5, 11, k), rng.uniform(5, 11, k), rng.uniform(-1.5, 1.5, k), rng.uniform(4, 7, k), rng.uniform(2, 3, k)])) for k in rng.integers(1, 4, n)]
-    index = [{"image_id": i, "object_name": "x", "category": labels[i], "large_category": "home"} for i in range(n)]
+    rects = [
+        grasps_to_rectangles(
+            np.column_stack(
+                [
+                    rng.uniform(5, 11, k),
+                    rng.uniform(5, 11, k),
+                    rng.uniform(-1.5, 1.5, k),
+                    rng.uniform(4, 7, k),
+                    rng.uniform(2, 3, k),
+                ]
+            )
+        )
+        for k in rng.integers(1, 4, n)
+    ]
+    index = [
+        {"image_id": i, "object_name": "x", "category": labels[i], "large_category": "home"}
+        for i in range(n)
+    ]
     return PreparedDataset(rgb, depth, pad_rectangles(rects), index, {})
 
 
@@ -63,7 +79,17 @@ def tiny_settings(**overrides) -> Settings:
     return Settings.load(PARAMS, {**TINY, **overrides})
 
 
-def tiny_env(model="grconvnet", r=1.0, optimizer="sgd", momentum=0.9, epochs=1, scenario="none", seed=0, distill_steps=2, precision="float32"):
+def tiny_env(
+    model="grconvnet",
+    r=1.0,
+    optimizer="sgd",
+    momentum=0.9,
+    epochs=1,
+    scenario="none",
+    seed=0,
+    distill_steps=2,
+    precision="float32",
+):
     """(environment, start model) of a tiny run, built like every run (build_run)."""
     settings = tiny_settings(
         **{
@@ -77,12 +103,17 @@ def tiny_env(model="grconvnet", r=1.0, optimizer="sgd", momentum=0.9, epochs=1, 
         }
     )
     prepared = tiny_prepared()
-    run = build_run(CellSpec("fedavg", r, scenario=scenario, backbone=model), settings, Datasets(prepared, prepared))
+    run = build_run(
+        CellSpec("fedavg", r, scenario=scenario, backbone=model),
+        settings,
+        Datasets(prepared, prepared),
+    )
     return run.env, run.start
 
 
 def model_config(name: str, image_size: int, **fields) -> ModelConfig:
-    """params.yaml's model section for backbone ``name`` at ``image_size`` px, ``fields`` changed."""
+    """params.yaml's model section for backbone ``name`` at ``image_size`` px, ``fields``
+    changed."""
     return replace(DEFAULTS.model, name=name, image_size=image_size, **fields)
 
 

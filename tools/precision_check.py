@@ -29,13 +29,20 @@ OUT = ROOT / "reports" / "precision.md"
 def read_at(rev: str | None, relative: str) -> str:
     if rev is None:
         return (ROOT / relative).read_text()
-    return subprocess.run(["git", "show", f"{rev}:{relative}"], cwd=ROOT, check=True, capture_output=True, text=True).stdout
+    return subprocess.run(
+        ["git", "show", f"{rev}:{relative}"], cwd=ROOT, check=True, capture_output=True, text=True
+    ).stdout
 
 
 def accuracy_cells(text: str) -> dict[tuple[str, str], float]:
     """{(algorithm, column): accuracy} of a table CSV, "-" cells left out."""
     rows = list(csv.DictReader(io.StringIO(text)))
-    return {(row["algorithm"], col): float(v) for row in rows for col, v in row.items() if col != "algorithm" and v != "-"}
+    return {
+        (row["algorithm"], col): float(v)
+        for row in rows
+        for col, v in row.items()
+        if col != "algorithm" and v != "-"
+    }
 
 
 def row_kind(algorithm: str) -> str:
@@ -64,7 +71,9 @@ def compare(before: dict, after: dict, tolerance: float) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", required=True, help="git revision of the earlier tables")
-    ap.add_argument("--after", default=None, help="git revision of the later tables (default: the working tree)")
+    ap.add_argument(
+        "--after", default=None, help="git revision of the later tables (default: the working tree)"
+    )
     ap.add_argument("--label", default="", help="what changed between the two (for the report)")
     args = ap.parse_args()
     n_test = test_set_size(ROOT)
@@ -72,35 +81,67 @@ def main() -> None:
     lines = [
         f"# Tables before and after: {args.label or args.before}",
         "",
-        f"Command: `python tools/precision_check.py --before {args.before}" + (f" --after {args.after}" if args.after else "") + (f' --label "{args.label}"' if args.label else "") + "`. "
-        f"Before: the tables committed at `{args.before}`; after: " + (f"those committed at `{args.after}`" if args.after else "reports/tables as generated now") + ". Differences in "
-        f"accuracy points (after minus before). On {n_test} test images the binomial standard error of the difference of two "
-        f"accuracies near 50% is {tol:.1f} points: the column 'within' counts the cells that moved less than that.",
+        f"Command: `python tools/precision_check.py --before {args.before}"
+        + (f" --after {args.after}" if args.after else "")
+        + (f' --label "{args.label}"' if args.label else "")
+        + "`. "
+        f"Before: the tables committed at `{args.before}`; after: "
+        + (
+            f"those committed at `{args.after}`"
+            if args.after
+            else "reports/tables as generated now"
+        )
+        + ". Differences in "
+        f"accuracy points (after minus before). On {n_test} test images the binomial standard "
+        f"error of the difference of two accuracies near 50% is {tol:.1f} points: the column "
+        "'within' counts the cells that moved less than that.",
         "",
-        f"| table | cells | mean abs. difference | mean difference | within {tol:.1f} points | largest difference |",
+        f"| table | cells | mean abs. difference | mean difference | within {tol:.1f} points "
+        "| largest difference |",
         "|---|---|---|---|---|---|",
     ]
     totals, by_kind = [], {}
     for t in (2, 3, 4, 5, 6):
         rel = f"reports/tables/table{t}.csv"
-        c = compare(accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(args.after, rel)), tol)
+        c = compare(
+            accuracy_cells(read_at(args.before, rel)), accuracy_cells(read_at(args.after, rel)), tol
+        )
         for (algorithm, _), d in c["diffs"].items():
             by_kind.setdefault(row_kind(algorithm), []).append(d)
         totals.append(c)
         (alg, col), d = c["worst"], c["worst_diff"]
-        lines.append(f"| {t} | {c['cells']} | {c['mean_abs']:.2f} | {c['mean']:+.2f} | {c['within']} | {d:+.2f} ({alg}, {col}) |")
+        lines.append(
+            f"| {t} | {c['cells']} | {c['mean_abs']:.2f} | {c['mean']:+.2f} | {c['within']} "
+            f"| {d:+.2f} ({alg}, {col}) |"
+        )
     n = sum(c["cells"] for c in totals)
     lines.append(
-        f"| all | {n} | {sum(c['mean_abs'] * c['cells'] for c in totals) / n:.2f} | {sum(c['mean'] * c['cells'] for c in totals) / n:+.2f} | "
+        f"| all | {n} | {sum(c['mean_abs'] * c['cells'] for c in totals) / n:.2f} "
+        f"| {sum(c['mean'] * c['cells'] for c in totals) / n:+.2f} | "
         f"{sum(c['within'] for c in totals)} | |"
     )
-    lines += ["", "By row (cells that appear in several tables count once per table):", "", "| rows | cells | mean abs. difference | mean difference |", "|---|---|---|---|"]
+    lines += [
+        "",
+        "By row (cells that appear in several tables count once per table):",
+        "",
+        "| rows | cells | mean abs. difference | mean difference |",
+        "|---|---|---|---|",
+    ]
     for kind, d in sorted(by_kind.items()):
-        lines.append(f"| {kind} | {len(d)} | {sum(abs(x) for x in d) / len(d):.2f} | {sum(d) / len(d):+.2f} |")
-    claims = [json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, args.after)]
+        lines.append(
+            f"| {kind} | {len(d)} | {sum(abs(x) for x in d) / len(d):.2f} "
+            f"| {sum(d) / len(d):+.2f} |"
+        )
+    claims = [
+        json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, args.after)
+    ]
     held = [sum(c["holds_in_ours"] for c in cl) for cl in claims]
     changed = [a["claim"] for a, b in zip(*claims) if a["holds_in_ours"] != b["holds_in_ours"]]
-    lines += ["", f"Paper claims that hold in ours: {held[0]} of {len(claims[0])} before, {held[1]} of {len(claims[1])} after."]
+    lines += [
+        "",
+        f"Paper claims that hold in ours: {held[0]} of {len(claims[0])} before, "
+        f"{held[1]} of {len(claims[1])} after.",
+    ]
     if changed:
         lines += ["", "Claims whose verdict changed:", ""] + [f"- {c}" for c in changed]
     OUT.write_text("\n".join(lines) + "\n")

@@ -84,7 +84,8 @@ def main() -> None:
         print(f"readme_results: {blocks} blocks up to date")
         return
     print(
-        f"readme_results: {blocks} blocks in {len(documents())} documents, {len(stale)} documents rewritten"
+        f"readme_results: {blocks} blocks in {len(documents())} documents, "
+        f"{len(stale)} documents rewritten"
     )
 
 

@@ -27,7 +27,9 @@ def timed(cmd: list[str]) -> tuple[int, float, list[tuple[str, float]]]:
     """(exit status, total seconds, [(stage, seconds)]) of ``cmd``, echoing its output."""
     t0 = time.perf_counter()
     stages: list[list] = []
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1, cwd=ROOT)
+    proc = subprocess.Popen(
+        cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1, cwd=ROOT
+    )
     for line in proc.stdout:
         sys.stdout.write(line)
         m = STAGE.search(line)
@@ -46,11 +48,14 @@ def timed(cmd: list[str]) -> tuple[int, float, list[tuple[str, float]]]:
 def report(cmd: list[str], rc: int, total: float, stages: list[tuple[str, float]]) -> str:
     when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
-        f"`{' '.join(cmd)}` — **{total / 60:.1f} min** wall ({total:.0f} s), exit status {rc}, {when}, {os.cpu_count()} CPU cores, Python {platform.python_version()}.",
+        f"`{' '.join(cmd)}` — **{total / 60:.1f} min** wall ({total:.0f} s), exit status {rc}, "
+        f"{when}, {os.cpu_count()} CPU cores, Python {platform.python_version()}.",
         "",
     ]
     if stages:
-        lines += ["| stage | wall time |", "|---|---|"] + [f"| `{name}` | {s / 60:.1f} min ({s:.0f} s) |" for name, s in stages]
+        lines += ["| stage | wall time |", "|---|---|"] + [
+            f"| `{name}` | {s / 60:.1f} min ({s:.0f} s) |" for name, s in stages
+        ]
     else:
         lines += ["(no stage ran: everything was up to date)"]
     return "\n".join(lines) + "\n"
@@ -60,7 +65,9 @@ def main() -> None:
     cmd = sys.argv[1:] or ["dvc", "repro"]
     rc, total, stages = timed(cmd)
     OUT.parent.mkdir(parents=True, exist_ok=True)
-    previous = OUT.read_text() if OUT.is_file() else "# Pipeline wall times (tools/time_pipeline.py)\n"
+    previous = (
+        OUT.read_text() if OUT.is_file() else "# Pipeline wall times (tools/time_pipeline.py)\n"
+    )
     OUT.write_text(previous.rstrip("\n") + "\n\n" + report(cmd, rc, total, stages))
     print(f"time_pipeline: {' '.join(cmd)} took {total:.0f} s over {len(stages)} stages; {OUT}")
     sys.exit(rc)

@@ -6,7 +6,8 @@ written to reports/transfer.md and reports/figures/transfer_matrix.png.
 
 Each r = 1.0 robot (one category) trains alone from the seeded start for the cells' whole budget
 (train.rounds x train.local_epochs epochs in one run of local_train, at the first round's
-learning rate), and is scored on every category's test images (fogl.experiments.transfer.transfer_matrix).
+learning rate), and is scored on every category's test images
+(fogl.experiments.transfer.transfer_matrix).
 """
 
 from __future__ import annotations
@@ -56,19 +57,24 @@ def main() -> None:
     categories = [data.cornell.index[int(row)]["category"] for row in env.test.rows]
     epochs = settings.rounds * settings.train.epochs
     bar = lambda xs: tqdm(xs, desc="transfer", unit="robot")  # noqa: E731
-    matrix, names = transfer_matrix(env.model, env.robots, run.start, env.test, categories, epochs, progress=bar)
+    matrix, names = transfer_matrix(
+        env.model, env.robots, run.start, env.test, categories, epochs, progress=bar
+    )
     diag, off = summary(matrix)
     per_test = [sum(c == n for c in categories) for n in names]
-    plot(matrix, names, FIG, f"Lone category models ({epochs} epochs) on each category's test images")
+    plot(
+        matrix, names, FIG, f"Lone category models ({epochs} epochs) on each category's test images"
+    )
     lines = [
         "# Cross-category transfer of the synthetic benchmark",
         "",
-        f"Command: `python tools/transfer_check.py` (default params: {epochs} epochs = train.rounds x train.local_epochs, "
-        f"train.precision = {settings.train.precision}). Row: the model of the robot holding only that category at r = 1.0; "
-        f"column: that category's test images ({min(per_test)}-{max(per_test)} each). Grasp accuracy (%).",
+        f"Command: `python tools/transfer_check.py` (default params: {epochs} epochs = "
+        f"train.rounds x train.local_epochs, train.precision = {settings.train.precision}). "
+        "Row: the model of the robot holding only that category at r = 1.0; column: that "
+        f"category's test images ({min(per_test)}-{max(per_test)} each). Grasp accuracy (%).",
         "",
-        f"Mean on its own category: **{diag:.1f} %**; mean on the other categories: **{off:.1f} %** "
-        "(Oracle, one model on all categories, is in Table II).",
+        f"Mean on its own category: **{diag:.1f} %**; mean on the other categories: "
+        f"**{off:.1f} %** (Oracle, one model on all categories, is in Table II).",
         "",
         "![transfer matrix](figures/transfer_matrix.png)",
         "",
@@ -76,7 +82,9 @@ def main() -> None:
         "|---|" + "---|" * len(names),
     ]
     for name, row in zip(names, matrix):
-        lines.append(f"| {name} | " + " | ".join("-" if np.isnan(v) else f"{v:.0f}" for v in row) + " |")
+        lines.append(
+            f"| {name} | " + " | ".join("-" if np.isnan(v) else f"{v:.0f}" for v in row) + " |"
+        )
     OUT.write_text("\n".join(lines) + "\n")
     print(f"transfer_check: own category {diag:.1f} %, others {off:.1f} %; report {OUT}")
 

@@ -1,1 +1,2 @@
-"""Data: Cornell / Jacquard layouts, the synthetic benchmark, Table I categories, prepared tensors, partitions, augmentation."""
+"""Data: Cornell / Jacquard layouts, the synthetic benchmark, Table I categories, prepared tensors,
+partitions, augmentation."""

@@ -32,11 +32,14 @@ class AugmentConfig:
 
     @property
     def enabled(self) -> bool:
-        return self.rotation_deg > 0 or self.zoom_min != 1 or self.zoom_max != 1 or self.shift_px > 0
+        return (
+            self.rotation_deg > 0 or self.zoom_min != 1 or self.zoom_max != 1 or self.shift_px > 0
+        )
 
 
 def network_input(rgb: np.ndarray | torch.Tensor, depth: np.ndarray | torch.Tensor) -> torch.Tensor:
-    """``(B, 4, S, S)`` float32 input from prepared ``rgb (B, 3, S, S) uint8`` and ``depth (B, 1, S, S)``."""
+    """``(B, 4, S, S)`` float32 input from prepared ``rgb (B, 3, S, S) uint8`` and
+    ``depth (B, 1, S, S)``."""
     rgb_t = torch.as_tensor(rgb).float() / 255.0
     rgb_t = rgb_t - rgb_t.mean(dim=(1, 2, 3), keepdim=True)
     return torch.cat([torch.as_tensor(depth).float(), rgb_t], dim=1)
@@ -54,7 +57,14 @@ def random_affines(n: int, size: int, cfg: AugmentConfig, rng: np.random.Generat
     zooms = rng.uniform(cfg.zoom_min, cfg.zoom_max, n)
     shifts = rng.uniform(-1, 1, (n, 2)) * cfg.shift_px
     return np.stack(
-        [compose(translation_matrix(*shifts[i]), rotation_matrix(angles[i], centre), zoom_matrix(zooms[i], centre)) for i in range(n)]
+        [
+            compose(
+                translation_matrix(*shifts[i]),
+                rotation_matrix(angles[i], centre),
+                zoom_matrix(zooms[i], centre),
+            )
+            for i in range(n)
+        ]
     )
 
 
@@ -64,18 +74,23 @@ def _inverse(m: np.ndarray) -> np.ndarray:
 
 
 def warp_images(images: torch.Tensor, matrices: np.ndarray) -> torch.Tensor:
-    """Resample ``(B, C, S, S)`` images so that content at ``p`` moves to ``M p`` (bilinear, edges extended)."""
+    """Resample ``(B, C, S, S)`` images so that content at ``p`` moves to ``M p`` (bilinear, edges
+    extended)."""
     b, _, h, w = images.shape
     # grid_sample wants, per output pixel, the source location in [-1, 1] coordinates
     # (align_corners=False: x_norm = (2x + 1) / W - 1 for pixel-centre coordinate x).
     to_norm = np.array([[2.0 / w, 0.0, 1.0 / w - 1.0], [0.0, 2.0 / h, 1.0 / h - 1.0]])
     from_norm = _inverse(to_norm)
     theta = np.stack([compose(to_norm, _inverse(m), from_norm) for m in matrices])
-    grid = F.affine_grid(torch.as_tensor(theta, dtype=images.dtype), list(images.shape), align_corners=False)
+    grid = F.affine_grid(
+        torch.as_tensor(theta, dtype=images.dtype), list(images.shape), align_corners=False
+    )
     return F.grid_sample(images, grid, mode="bilinear", padding_mode="border", align_corners=False)
 
 
-def augment_batch(inputs: torch.Tensor, rectangles: np.ndarray, cfg: AugmentConfig, rng: np.random.Generator) -> tuple[torch.Tensor, np.ndarray]:
+def augment_batch(
+    inputs: torch.Tensor, rectangles: np.ndarray, cfg: AugmentConfig, rng: np.random.Generator
+) -> tuple[torch.Tensor, np.ndarray]:
     """Augment network inputs and their rectangles together.
 
     Args:
@@ -89,5 +104,7 @@ def augment_batch(inputs: torch.Tensor, rectangles: np.ndarray, cfg: AugmentConf
     if not cfg.enabled:
         return inputs, rectangles
     matrices = random_affines(len(inputs), inputs.shape[-1], cfg, rng)
-    moved = np.stack([transform_rectangles(r, m) for r, m in zip(rectangles, matrices)]).astype(np.float32)
+    moved = np.stack([transform_rectangles(r, m) for r, m in zip(rectangles, matrices)]).astype(
+        np.float32
+    )
     return warp_images(inputs, matrices), moved

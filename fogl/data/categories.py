@@ -67,7 +67,8 @@ class ObjectCategory:
 
 
 def load_category_map(path: str | Path | None = None) -> dict[str, ObjectCategory]:
-    """Read an object-name -> category map (CSV with columns object_name, large_category, small_category)."""
+    """Read an object-name -> category map (CSV with columns object_name, large_category,
+    small_category)."""
     path = Path(path) if path is not None else DEFAULT_MAP
     if not path.is_file():
         raise DataError(f"{path}: category map not found")
@@ -89,12 +90,19 @@ def load_category_map(path: str | Path | None = None) -> dict[str, ObjectCategor
     return mapping
 
 
-def recategorise(object_names: dict[int, str], mapping: dict[str, ObjectCategory], source: str = "z.txt") -> dict[int, ObjectCategory]:
+def recategorise(
+    object_names: dict[int, str], mapping: dict[str, ObjectCategory], source: str = "z.txt"
+) -> dict[int, ObjectCategory]:
     """Category of every image; an object name missing from the map is an error naming it."""
     unknown = sorted({name for name in object_names.values() if name not in mapping})
     if unknown:
-        examples = ", ".join(f"{name!r} (image {min(i for i, n in object_names.items() if n == name):04d})" for name in unknown[:5])
-        raise DataError(f"{source}: {len(unknown)} object name(s) missing from the category map: {examples}")
+        examples = ", ".join(
+            f"{name!r} (image {min(i for i, n in object_names.items() if n == name):04d})"
+            for name in unknown[:5]
+        )
+        raise DataError(
+            f"{source}: {len(unknown)} object name(s) missing from the category map: {examples}"
+        )
     return {image_id: mapping[name] for image_id, name in object_names.items()}
 
 
@@ -106,7 +114,13 @@ def table_i_markdown(counts: Counter) -> str:
         ours_total = sum(counts.get(k, 0) for k, _ in keys)
         paper_total = sum(n for _, n in keys)
         cells = ", ".join(
-            f"{display_name(k)} {counts.get(k, 0)}" + ("" if counts.get(k, 0) == n else f" (paper {n})") for k, n in keys
+            f"{display_name(k)} {counts.get(k, 0)}"
+            + ("" if counts.get(k, 0) == n else f" (paper {n})")
+            for k, n in keys
         )
-        lines.append(f"| {large} {ours_total}" + ("" if ours_total == paper_total else f" (paper {paper_total})") + f" | {cells} |")
+        lines.append(
+            f"| {large} {ours_total}"
+            + ("" if ours_total == paper_total else f" (paper {paper_total})")
+            + f" | {cells} |"
+        )
     return "\n".join(lines)

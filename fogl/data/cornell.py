@@ -1,11 +1,14 @@
-"""The Cornell grasping dataset's on-disk layout: reading it, and writing it (for the synthetic benchmark).
+"""The Cornell grasping dataset's on-disk layout: reading it, and writing it (for the synthetic
+benchmark).
 
 Layout (extended Cornell, 885 images with ids 0100-0949 and 1000-1034)::
 
-    <root>/z.txt                   object map: "image_id object_id object_name background_id" per line
+    <root>/z.txt                   object map: "image_id object_id object_name background_id" per
+    line
     <root>/NN/pcdXXXXr.png          640x480 RGB, NN = XXXX // 100 as two digits
     <root>/NN/pcdXXXXd.tiff         float32 depth in metres (optional if the point cloud is there)
-    <root>/NN/pcdXXXX.txt           point cloud (PCD ascii: "x y z rgb index"), read when the tiff is absent
+    <root>/NN/pcdXXXX.txt           point cloud (PCD ascii: "x y z rgb index"), read when the tiff
+    is absent
     <root>/NN/pcdXXXXcpos.txt       positive rectangles: 4 lines "x y" per rectangle (pixels)
     <root>/NN/pcdXXXXcneg.txt       negative rectangles, same format
 
@@ -68,7 +71,9 @@ def index_cornell(root: str | Path) -> list[CornellImage]:
     if not root.is_dir():
         raise DataError(f"{root}: Cornell folder not found")
     images = []
-    for folder in sorted(p for p in root.iterdir() if p.is_dir() and re.fullmatch(r"\d{2}", p.name)):
+    for folder in sorted(
+        p for p in root.iterdir() if p.is_dir() and re.fullmatch(r"\d{2}", p.name)
+    ):
         for f in sorted(folder.iterdir()):
             m = _IMAGE_RE.match(f.name)
             if m:
@@ -98,11 +103,15 @@ def read_rectangles(path: str | Path) -> np.ndarray:
         if not fields:
             continue
         if len(fields) != 2:
-            raise DataError(f"{path}, line {number}: expected two numbers 'x y', got {line.strip()!r}")
+            raise DataError(
+                f"{path}, line {number}: expected two numbers 'x y', got {line.strip()!r}"
+            )
         try:
             points.append((float(fields[0]), float(fields[1])))
         except ValueError:
-            raise DataError(f"{path}, line {number}: expected two numbers 'x y', got {line.strip()!r}") from None
+            raise DataError(
+                f"{path}, line {number}: expected two numbers 'x y', got {line.strip()!r}"
+            ) from None
         line_numbers.append(number)
     if len(points) % 4:
         start = line_numbers[len(points) - len(points) % 4]
@@ -144,7 +153,9 @@ def depth_from_point_cloud(path: str | Path, shape: tuple[int, int]) -> np.ndarr
                 raise ValueError
             rows.append([float(v) for v in fields])
         except ValueError:
-            raise DataError(f"{path}, line {number}: expected 'x y z rgb index', got {line.strip()!r}") from None
+            raise DataError(
+                f"{path}, line {number}: expected 'x y z rgb index', got {line.strip()!r}"
+            ) from None
     if not rows:
         raise DataError(f"{path}: no point lines 'x y z rgb index' found")
     pts = np.array(rows)
@@ -168,11 +179,16 @@ def read_object_names(root: str | Path) -> dict[int, str]:
             if not fields:
                 continue
             if len(fields) < 3:
-                raise DataError(f"{path}, line {number}: expected 'image_id object_id object_name background_id', got {line.strip()!r}")
+                raise DataError(
+                    f"{path}, line {number}: expected 'image_id object_id object_name "
+                    f"background_id', got {line.strip()!r}"
+                )
             try:
                 image_id = int(fields[0])
             except ValueError:
-                raise DataError(f"{path}, line {number}: image id {fields[0]!r} is not an integer") from None
+                raise DataError(
+                    f"{path}, line {number}: image id {fields[0]!r} is not an integer"
+                ) from None
             names.setdefault(image_id, fields[2])
     return names
 
@@ -186,17 +202,36 @@ def read_cornell_image(image: CornellImage) -> dict:
     elif image.pcd_path.is_file():
         depth = depth_from_point_cloud(image.pcd_path, rgb.shape[:2])
     else:
-        raise DataError(f"{image.depth_path}: depth not found, and no point cloud {image.pcd_path.name} to build it from")
+        raise DataError(
+            f"{image.depth_path}: depth not found, and no point cloud {image.pcd_path.name} to "
+            "build it from"
+        )
     if depth.shape != rgb.shape[:2]:
         raise DataError(f"{image.depth_path}: depth is {depth.shape}, RGB image is {rgb.shape[:2]}")
     positives = read_rectangles(image.positive_path)
     if len(positives) == 0:
         raise DataError(f"{image.positive_path}: no valid positive rectangle")
-    negatives = read_rectangles(image.negative_path) if image.negative_path.is_file() else np.zeros((0, 4, 2))
-    return {"rgb": rgb, "depth": inpaint_missing_depth(depth), "positives": positives, "negatives": negatives}
+    negatives = (
+        read_rectangles(image.negative_path)
+        if image.negative_path.is_file()
+        else np.zeros((0, 4, 2))
+    )
+    return {
+        "rgb": rgb,
+        "depth": inpaint_missing_depth(depth),
+        "positives": positives,
+        "negatives": negatives,
+    }
 
 
-def write_cornell_image(root: str | Path, image_id: int, rgb: np.ndarray, depth: np.ndarray, positives: np.ndarray, negatives: np.ndarray) -> None:
+def write_cornell_image(
+    root: str | Path,
+    image_id: int,
+    rgb: np.ndarray,
+    depth: np.ndarray,
+    positives: np.ndarray,
+    negatives: np.ndarray,
+) -> None:
     """Write one image in the Cornell layout (RGB png, depth tiff, cpos/cneg rectangle files)."""
     prefix = image_prefix(root, image_id)
     prefix.parent.mkdir(parents=True, exist_ok=True)

@@ -22,7 +22,10 @@ def _imread(path: str | Path, flags: int, what: str) -> np.ndarray:
         raise DataError(f"{path}: {what} file not found")
     img = cv2.imread(str(path), flags)
     if img is None:
-        raise DataError(f"{path}: cannot decode {what} (corrupt or not {'a TIFF' if what == 'depth TIFF' else 'an image'})")
+        raise DataError(
+            f"{path}: cannot decode {what} (corrupt or not "
+            f"{'a TIFF' if what == 'depth TIFF' else 'an image'})"
+        )
     return img
 
 
@@ -45,7 +48,9 @@ def read_depth_tiff(path: str | Path) -> np.ndarray:
 
 
 def write_rgb(path: str | Path, rgb: np.ndarray) -> None:
-    if not cv2.imwrite(str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, _PNG_LEVEL]):
+    if not cv2.imwrite(
+        str(path), cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR), [cv2.IMWRITE_PNG_COMPRESSION, _PNG_LEVEL]
+    ):
         raise DataError(f"{path}: could not write image")
 
 
@@ -56,7 +61,12 @@ def write_gray(path: str | Path, img: np.ndarray) -> None:
 
 def write_depth_tiff(path: str | Path, depth: np.ndarray) -> None:
     """Write ``(H, W)`` float32 depth losslessly (deflate + floating-point predictor)."""
-    params = [cv2.IMWRITE_TIFF_COMPRESSION, _TIFF_DEFLATE, cv2.IMWRITE_TIFF_PREDICTOR, _TIFF_FLOAT_PREDICTOR]
+    params = [
+        cv2.IMWRITE_TIFF_COMPRESSION,
+        _TIFF_DEFLATE,
+        cv2.IMWRITE_TIFF_PREDICTOR,
+        _TIFF_FLOAT_PREDICTOR,
+    ]
     if not cv2.imwrite(str(path), depth.astype(np.float32), params):
         raise DataError(f"{path}: could not write depth TIFF")
 

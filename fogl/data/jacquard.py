@@ -1,4 +1,5 @@
-"""The Jacquard dataset's on-disk layout: reading it, and writing it (for the synthetic auxiliary set).
+"""The Jacquard dataset's on-disk layout: reading it, and writing it (for the synthetic auxiliary
+set).
 
 Layout (one folder per object, several rendered scenes ``k`` per object)::
 
@@ -6,7 +7,8 @@ Layout (one folder per object, several rendered scenes ``k`` per object)::
     <root>/<object>/<k>_<object>_perfect_depth.tiff  float32 depth (metres), rendered
     <root>/<object>/<k>_<object>_stereo_depth.tiff   float32 depth from simulated stereo (noisy)
     <root>/<object>/<k>_<object>_mask.png            object mask (0 / 255)
-    <root>/<object>/<k>_<object>_grasps.txt          one grasp per line: "x;y;theta;opening;jaw_size"
+    <root>/<object>/<k>_<object>_grasps.txt          one grasp per line:
+    "x;y;theta;opening;jaw_size"
 
 Grasp lines give the centre ``(x, y)`` in pixels, ``theta`` in degrees, the opening and the jaw
 size in pixels. ``theta`` is the direction of the opening in image coordinates (y down), which is
@@ -76,8 +78,12 @@ def index_jacquard(root: str | Path) -> list[JacquardImage]:
             raise DataError(f"{rgb}: expected a name '<k>_<object>_RGB.png'")
         scenes.append(JacquardImage(object_id, scene, rgb.with_name(stem)))
     if not scenes:
-        raise DataError(f"{root}: no Jacquard scenes found (expected <root>/<object>/<k>_<object>_RGB.png)")
-    return sorted(scenes, key=lambda s: (s.object_id, int(s.scene) if s.scene.isdigit() else s.scene))
+        raise DataError(
+            f"{root}: no Jacquard scenes found (expected <root>/<object>/<k>_<object>_RGB.png)"
+        )
+    return sorted(
+        scenes, key=lambda s: (s.object_id, int(s.scene) if s.scene.isdigit() else s.scene)
+    )
 
 
 def read_grasps(path: str | Path) -> np.ndarray:
@@ -95,7 +101,10 @@ def read_grasps(path: str | Path) -> np.ndarray:
                 raise ValueError
             x, y, theta_deg, opening, jaw = (float(v) for v in fields)
         except ValueError:
-            raise DataError(f"{path}, line {number}: expected 'x;y;theta;opening;jaw_size', got {line.strip()!r}") from None
+            raise DataError(
+                f"{path}, line {number}: expected 'x;y;theta;opening;jaw_size', got "
+                f"{line.strip()!r}"
+            ) from None
         grasps.append((x, y, math.radians(theta_deg), opening, jaw))
     if not grasps:
         raise DataError(f"{path}: no grasp lines")
@@ -103,7 +112,10 @@ def read_grasps(path: str | Path) -> np.ndarray:
 
 
 def write_grasps(path: str | Path, grasps: np.ndarray) -> None:
-    lines = [f"{x:.5f};{y:.5f};{math.degrees(t):.4f};{o:.4f};{j:.4f}" for x, y, t, o, j in np.asarray(grasps)]
+    lines = [
+        f"{x:.5f};{y:.5f};{math.degrees(t):.4f};{o:.4f};{j:.4f}"
+        for x, y, t, o, j in np.asarray(grasps)
+    ]
     Path(path).write_text("\n".join(lines) + "\n")
 
 
@@ -116,12 +128,23 @@ def read_jacquard_image(image: JacquardImage, depth_kind: str = "perfect") -> di
     depth = read_depth_tiff(image.depth_path(depth_kind))
     # Simulated stereo marks failed matches with negative values.
     depth = np.where(depth > 0, depth, 0).astype(np.float32)
-    mask = read_gray(image.mask_path) > 0 if image.mask_path.is_file() else np.ones(rgb.shape[:2], dtype=bool)
+    mask = (
+        read_gray(image.mask_path) > 0
+        if image.mask_path.is_file()
+        else np.ones(rgb.shape[:2], dtype=bool)
+    )
     grasps = read_grasps(image.grasps_path)
-    return {"rgb": rgb, "depth": inpaint_missing_depth(depth), "mask": mask, "positives": grasps_to_rectangles(grasps)}
+    return {
+        "rgb": rgb,
+        "depth": inpaint_missing_depth(depth),
+        "mask": mask,
+        "positives": grasps_to_rectangles(grasps),
+    }
 
 
-def write_jacquard_image(root: str | Path, object_id: str, scene: int, rgb, perfect_depth, stereo_depth, mask, grasps) -> None:
+def write_jacquard_image(
+    root: str | Path, object_id: str, scene: int, rgb, perfect_depth, stereo_depth, mask, grasps
+) -> None:
     prefix = Path(root) / object_id / f"{scene}_{object_id}"
     prefix.parent.mkdir(parents=True, exist_ok=True)
     image = JacquardImage(object_id, str(scene), prefix)

@@ -46,7 +46,9 @@ def indices_by_category(categories: Sequence[str]) -> dict[str, list[int]]:
     return out
 
 
-def stratified_split(by_category: dict[str, list[int]], fraction: float, seed: int) -> tuple[list[int], list[int]]:
+def stratified_split(
+    by_category: dict[str, list[int]], fraction: float, seed: int
+) -> tuple[list[int], list[int]]:
     """Split each category's images into (rest, held-out) with ``round(fraction * n)`` held out."""
     rest, held = [], []
     for k, category in enumerate(sorted(by_category)):
@@ -58,8 +60,11 @@ def stratified_split(by_category: dict[str, list[int]], fraction: float, seed: i
     return sorted(rest), sorted(held)
 
 
-def deal_shards(pool_by_category: dict[str, list[int]], robot_categories: Sequence[str], r: float, seed: int) -> list[list[int]]:
-    """Robot shards for non-IID ratio ``r`` (see the module docstring); returns sorted index lists."""
+def deal_shards(
+    pool_by_category: dict[str, list[int]], robot_categories: Sequence[str], r: float, seed: int
+) -> list[list[int]]:
+    """Robot shards for non-IID ratio ``r`` (see the module docstring); returns sorted index
+    lists."""
     shards: list[list[int]] = [[] for _ in robot_categories]
     leftover: list[int] = []
     for k, category in enumerate(robot_categories):
@@ -77,10 +82,16 @@ def deal_shards(pool_by_category: dict[str, list[int]], robot_categories: Sequen
     return [sorted(s) for s in shards]
 
 
-def split_validation(shard: Sequence[int], val_fraction: float, seed: int, robot: int) -> tuple[list[int], list[int]]:
-    """(train, validation) of one robot's shard: ``max(1, round(val_fraction * n))`` validation images."""
+def split_validation(
+    shard: Sequence[int], val_fraction: float, seed: int, robot: int
+) -> tuple[list[int], list[int]]:
+    """(train, validation) of one robot's shard: ``max(1, round(val_fraction * n))`` validation
+    images."""
     if len(shard) < 2:
-        raise ConfigError(f"robot {robot} holds {len(shard)} image(s); it needs at least 2 to keep a validation set")
+        raise ConfigError(
+            f"robot {robot} holds {len(shard)} image(s); it needs at least 2 to keep a validation "
+            "set"
+        )
     idx = np.array(sorted(shard))
     perm = _rng(seed, _STREAM_VALIDATION, robot).permutation(len(idx))
     n_val = max(1, round_half_up(val_fraction * len(idx)))
@@ -107,8 +118,13 @@ def make_partition(
         A JSON-ready dict (indices are rows of the prepared dataset).
     """
     if not 0.0 <= r <= 1.0:
-        raise ConfigError(f"r = {r} is outside [0, 1] (0 = IID, 1 = each robot holds only its category)")
-    for key, value in (("partition.test_fraction", test_fraction), ("partition.val_fraction", val_fraction)):
+        raise ConfigError(
+            f"r = {r} is outside [0, 1] (0 = IID, 1 = each robot holds only its category)"
+        )
+    for key, value in (
+        ("partition.test_fraction", test_fraction),
+        ("partition.val_fraction", val_fraction),
+    ):
         if not 0.0 < value < 1.0:
             raise ConfigError(f"{key} = {value} must be strictly between 0 and 1")
     by_category = indices_by_category(categories)
@@ -116,7 +132,10 @@ def make_partition(
     if n_robots < 1:
         raise ConfigError(f"partition.n_robots = {n_robots} must be at least 1")
     if n_robots > len(available):
-        raise ConfigError(f"partition.n_robots = {n_robots} is more robots than the {len(available)} categories with images ({', '.join(available)})")
+        raise ConfigError(
+            f"partition.n_robots = {n_robots} is more robots than the {len(available)} categories "
+            f"with images ({', '.join(available)})"
+        )
     dominant = available[:n_robots]
     aux = sorted(i for c in OTHERS for i in by_category.get(c, []))
     used = {c: by_category[c] for c in dominant}
@@ -127,14 +146,32 @@ def make_partition(
     robots = []
     for k, shard in enumerate(shards):
         train, val = split_validation(shard, val_fraction, seed, k)
-        robots.append({"robot": k, "dominant_category": dominant[k], "train": train, "validation": val})
-    unused = sorted(i for c, idx in by_category.items() if c not in dominant and c not in OTHERS for i in idx)
-    return {"r": r, "seed": seed, "n_robots": n_robots, "test": test, "auxiliary": aux, "unused": unused, "robots": robots}
+        robots.append(
+            {"robot": k, "dominant_category": dominant[k], "train": train, "validation": val}
+        )
+    unused = sorted(
+        i for c, idx in by_category.items() if c not in dominant and c not in OTHERS for i in idx
+    )
+    return {
+        "r": r,
+        "seed": seed,
+        "n_robots": n_robots,
+        "test": test,
+        "auxiliary": aux,
+        "unused": unused,
+        "robots": robots,
+    }
 
 
 def shard_statistics(partition: dict, categories: Sequence[str]) -> list[dict]:
     """Per-robot category histogram (train + validation) with sizes; one dict per robot."""
-    names = sorted({categories[i] for robot in partition["robots"] for i in robot["train"] + robot["validation"]})
+    names = sorted(
+        {
+            categories[i]
+            for robot in partition["robots"]
+            for i in robot["train"] + robot["validation"]
+        }
+    )
     rows = []
     for robot in partition["robots"]:
         counts = Counter(categories[i] for i in robot["train"] + robot["validation"])

@@ -13,7 +13,13 @@ from .jacquard import index_jacquard, read_jacquard_image
 from .prepared import prepare_image
 
 
-def prepare_cornell_folder(root: str | Path, crop_px: int, size_px: int, category_map: str | Path | None = None, progress=None) -> dict:
+def prepare_cornell_folder(
+    root: str | Path,
+    crop_px: int,
+    size_px: int,
+    category_map: str | Path | None = None,
+    progress=None,
+) -> dict:
     """Prepare every image of a Cornell-layout folder.
 
     Returns:
@@ -25,31 +31,58 @@ def prepare_cornell_folder(root: str | Path, crop_px: int, size_px: int, categor
     names = read_object_names(root)
     missing = [im.image_id for im in images if im.image_id not in names]
     if missing:
-        raise DataError(f"{root}: z.txt has no object name for image(s) {', '.join(f'{i:04d}' for i in missing[:5])}")
-    categories = recategorise({im.image_id: names[im.image_id] for im in images}, load_category_map(category_map), source=f"{root}/z.txt")
+        raise DataError(
+            f"{root}: z.txt has no object name for image(s) "
+            f"{', '.join(f'{i:04d}' for i in missing[:5])}"
+        )
+    categories = recategorise(
+        {im.image_id: names[im.image_id] for im in images},
+        load_category_map(category_map),
+        source=f"{root}/z.txt",
+    )
     out = {"rgb": [], "depth": [], "rectangles": [], "index": []}
     for im in progress(images) if progress else images:
         sample = read_cornell_image(im)
-        rgb, depth, rects = prepare_image(sample["rgb"], sample["depth"], sample["positives"], crop_px, size_px)
+        rgb, depth, rects = prepare_image(
+            sample["rgb"], sample["depth"], sample["positives"], crop_px, size_px
+        )
         out["rgb"].append(rgb)
         out["depth"].append(depth)
         out["rectangles"].append(rects)
         c = categories[im.image_id]
-        out["index"].append({"image_id": im.image_id, "object_name": names[im.image_id], "category": c.category, "large_category": c.large})
+        out["index"].append(
+            {
+                "image_id": im.image_id,
+                "object_name": names[im.image_id],
+                "category": c.category,
+                "large_category": c.large,
+            }
+        )
     out["counts"] = dict(sorted(Counter(row["category"] for row in out["index"]).items()))
     return out
 
 
-def prepare_jacquard_folder(root: str | Path, crop_px: int, size_px: int, depth_kind: str, progress=None) -> dict:
+def prepare_jacquard_folder(
+    root: str | Path, crop_px: int, size_px: int, depth_kind: str, progress=None
+) -> dict:
     """Prepare every scene of a Jacquard-layout folder (category ``jacquard``)."""
     scenes = index_jacquard(root)
     out = {"rgb": [], "depth": [], "rectangles": [], "index": []}
     for scene in progress(scenes) if progress else scenes:
         sample = read_jacquard_image(scene, depth_kind)
-        rgb, depth, rects = prepare_image(sample["rgb"], sample["depth"], sample["positives"], crop_px, size_px)
+        rgb, depth, rects = prepare_image(
+            sample["rgb"], sample["depth"], sample["positives"], crop_px, size_px
+        )
         out["rgb"].append(rgb)
         out["depth"].append(depth)
         out["rectangles"].append(rects)
-        out["index"].append({"image_id": f"{scene.scene}_{scene.object_id}", "object_name": scene.object_id, "category": "jacquard", "large_category": "jacquard"})
+        out["index"].append(
+            {
+                "image_id": f"{scene.scene}_{scene.object_id}",
+                "object_name": scene.object_id,
+                "category": "jacquard",
+                "large_category": "jacquard",
+            }
+        )
     out["counts"] = {"jacquard": len(scenes)}
     return out

@@ -1,4 +1,5 @@
-"""Prepared datasets: cropped, resized, normalised tensors that training reads without decoding images.
+"""Prepared datasets: cropped, resized, normalised tensors that training reads without decoding
+images.
 
 A prepared dataset is a folder (a DVC output) with
 
@@ -32,8 +33,11 @@ from ..io import read_json, write_json
 INDEX_COLUMNS = ("row", "image_id", "object_name", "category", "large_category")
 
 
-def crop_window(positives: np.ndarray, image_shape: tuple[int, int], crop_px: int) -> tuple[int, int]:
-    """Top-left ``(x0, y0)`` of the crop centred on the positives' mean centre, kept inside the image."""
+def crop_window(
+    positives: np.ndarray, image_shape: tuple[int, int], crop_px: int
+) -> tuple[int, int]:
+    """Top-left ``(x0, y0)`` of the crop centred on the positives' mean centre, kept inside the
+    image."""
     h, w = image_shape
     if crop_px > min(h, w):
         raise ConfigError(f"prepare.crop_px = {crop_px} is larger than the {w}x{h} image")
@@ -43,7 +47,9 @@ def crop_window(positives: np.ndarray, image_shape: tuple[int, int], crop_px: in
     return min(max(x0, 0), w - crop_px), min(max(y0, 0), h - crop_px)
 
 
-def prepare_image(rgb: np.ndarray, depth: np.ndarray, positives: np.ndarray, crop_px: int, size_px: int):
+def prepare_image(
+    rgb: np.ndarray, depth: np.ndarray, positives: np.ndarray, crop_px: int, size_px: int
+):
     """Crop, resize and normalise one image.
 
     Args:
@@ -60,7 +66,11 @@ def prepare_image(rgb: np.ndarray, depth: np.ndarray, positives: np.ndarray, cro
     small_depth = cv2.resize(depth[window], (size_px, size_px), interpolation=cv2.INTER_AREA)
     small_depth = np.clip(small_depth - small_depth.mean(), -1.0, 1.0).astype(np.float32)
     rects = transform_rectangles(positives, crop_resize_matrix(x0, y0, crop_px, size_px))
-    return np.ascontiguousarray(small_rgb.transpose(2, 0, 1)), small_depth[None], rects.astype(np.float32)
+    return (
+        np.ascontiguousarray(small_rgb.transpose(2, 0, 1)),
+        small_depth[None],
+        rects.astype(np.float32),
+    )
 
 
 def pad_rectangles(rect_lists: list[np.ndarray]) -> np.ndarray:
@@ -94,7 +104,9 @@ class PreparedDataset:
         return r[np.isfinite(r).all(axis=(1, 2))]
 
 
-def write_prepared(out_dir: str | Path, rgb: list, depth: list, rectangles: list, index: list[dict], meta: dict) -> None:
+def write_prepared(
+    out_dir: str | Path, rgb: list, depth: list, rectangles: list, index: list[dict], meta: dict
+) -> None:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     np.save(out_dir / "rgb.npy", np.stack(rgb))
@@ -126,4 +138,6 @@ def load_prepared(path: str | Path) -> PreparedDataset:
     n = len(arrays["rgb"])
     if not (len(arrays["depth"]) == len(arrays["rectangles"]) == len(index) == n):
         raise DataError(f"{path}: rgb, depth, rectangles and index.csv disagree on the image count")
-    return PreparedDataset(arrays["rgb"], arrays["depth"], arrays["rectangles"], index, read_json(path / "meta.json"))
+    return PreparedDataset(
+        arrays["rgb"], arrays["depth"], arrays["rectangles"], index, read_json(path / "meta.json")
+    )

@@ -51,7 +51,10 @@ def focus_run(spec: CellSpec, settings: Settings) -> Run:
 def save_step1(out: Path, step1: Step1Outcome) -> None:
     out.mkdir(parents=True, exist_ok=True)
     torch.save(step1.state, out / "global_model.pt")
-    record = {"history": [asdict(h) for h in step1.history], "rounds": [asdict(r) for r in step1.rounds]}
+    record = {
+        "history": [asdict(h) for h in step1.history],
+        "rounds": [asdict(r) for r in step1.rounds],
+    }
     write_json(out / "record.json", record)
 
 

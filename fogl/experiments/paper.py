@@ -25,7 +25,13 @@ ROW_METHODS = {
     "FedDistill": ("feddistill", "none"),
     "FedDfusion": ("feddf", "none"),
 }
-_FOGL_BASES = {"Avg": "fedavg", "Prox": "fedprox", "Nova": "fednova", "Distill": "feddistill", "Dfusion": "feddf"}
+_FOGL_BASES = {
+    "Avg": "fedavg",
+    "Prox": "fedprox",
+    "Nova": "fednova",
+    "Distill": "feddistill",
+    "Dfusion": "feddf",
+}
 for _short, _method in _FOGL_BASES.items():
     ROW_METHODS[f"FOGL-{_short}"] = (_method, "fogl")
     ROW_METHODS[f"FOGL-{_short}-l"] = (_method, "fogl-l")
@@ -53,32 +59,84 @@ def _ratio_columns(scenario: str) -> tuple[Column, ...]:
     return tuple(Column(name, r, scenario) for r, name in RATIOS)
 
 
-_KD_ROWS = ("FedAvg", "FedProx", "FedNova", "FedDistill", "FedDfusion") + tuple(f"FOGL-{s}-l" for s in _FOGL_BASES) + tuple(f"FOGL-{s}" for s in _FOGL_BASES)
+_KD_ROWS = (
+    ("FedAvg", "FedProx", "FedNova", "FedDistill", "FedDfusion")
+    + tuple(f"FOGL-{s}-l" for s in _FOGL_BASES)
+    + tuple(f"FOGL-{s}" for s in _FOGL_BASES)
+)
 _NEEDS_SERVER = ("FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Dfusion")
 
 TABLES: tuple[Table, ...] = (
     Table(
         2,
         "Exp 1: no data on the server",
-        ("Oracle", "Ensemble", "FedAvg", "FedProx", "FedNova", "FOGL-Avg", "FOGL-Prox", "FOGL-Nova"),
+        (
+            "Oracle",
+            "Ensemble",
+            "FedAvg",
+            "FedProx",
+            "FedNova",
+            "FOGL-Avg",
+            "FOGL-Prox",
+            "FOGL-Nova",
+        ),
         _ratio_columns("none"),
         frozenset(("Oracle", name) for _, name in RATIOS[1:]),
     ),
-    Table(3, "Exp 2: the Cornell 'others' set on the server", _KD_ROWS, _ratio_columns("cornell"), frozenset()),
-    Table(4, "Exp 3: the Jacquard set on the server", _KD_ROWS, _ratio_columns("jacquard"), frozenset()),
+    Table(
+        3,
+        "Exp 2: the Cornell 'others' set on the server",
+        _KD_ROWS,
+        _ratio_columns("cornell"),
+        frozenset(),
+    ),
+    Table(
+        4,
+        "Exp 3: the Jacquard set on the server",
+        _KD_ROWS,
+        _ratio_columns("jacquard"),
+        frozenset(),
+    ),
     Table(
         5,
         "Exp 4: initial models (scratch, Cornell-pretrained, Jacquard-pretrained)",
-        ("FedAvg", "FedNova", "FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Avg", "FOGL-Nova", "FOGL-Dfusion"),
+        (
+            "FedAvg",
+            "FedNova",
+            "FedDfusion",
+            "FOGL-Avg-l",
+            "FOGL-Nova-l",
+            "FOGL-Dfusion-l",
+            "FOGL-Avg",
+            "FOGL-Nova",
+            "FOGL-Dfusion",
+        ),
         tuple(Column(f"scratch/{n}", r, "none") for r, n in EXTREMES)
-        + tuple(Column(f"{s}/{n}", r, s, init=s) for s in ("cornell", "jacquard") for r, n in EXTREMES),
+        + tuple(
+            Column(f"{s}/{n}", r, s, init=s) for s in ("cornell", "jacquard") for r, n in EXTREMES
+        ),
         frozenset((row, f"scratch/{n}") for row in _NEEDS_SERVER for _, n in EXTREMES),
     ),
     Table(
         6,
         "Exp 5: backbones, with the Cornell 'others' set on the server",
-        ("Oracle", "FedAvg", "FedNova", "FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Avg", "FOGL-Nova", "FOGL-Dfusion"),
-        tuple(Column(f"{b}/{n}", r, "cornell", backbone=b) for b in ("alexnet", "resnet50", "grconvnet") for r, n in EXTREMES),
+        (
+            "Oracle",
+            "FedAvg",
+            "FedNova",
+            "FedDfusion",
+            "FOGL-Avg-l",
+            "FOGL-Nova-l",
+            "FOGL-Dfusion-l",
+            "FOGL-Avg",
+            "FOGL-Nova",
+            "FOGL-Dfusion",
+        ),
+        tuple(
+            Column(f"{b}/{n}", r, "cornell", backbone=b)
+            for b in ("alexnet", "resnet50", "grconvnet")
+            for r, n in EXTREMES
+        ),
         frozenset(("Oracle", f"{b}/r=1.0") for b in ("alexnet", "resnet50", "grconvnet")),
     ),
 )
@@ -86,7 +144,11 @@ TABLES: tuple[Table, ...] = (
 
 def canonical(spec: CellSpec) -> CellSpec:
     """The same run whichever table asks: server data only where the run uses it."""
-    uses_server = spec.method not in ("oracle", "ensemble", *AVERAGE_BASED) or spec.variant != "none" or spec.init != "scratch"
+    uses_server = (
+        spec.method not in ("oracle", "ensemble", *AVERAGE_BASED)
+        or spec.variant != "none"
+        or spec.init != "scratch"
+    )
     return spec if uses_server else replace(spec, scenario="none")
 
 
@@ -95,7 +157,9 @@ def cell_for(table: Table, row: str, column: Column) -> CellSpec | None:
     if (row, column.name) in table.missing:
         return None
     method, variant = ROW_METHODS[row]
-    return canonical(CellSpec(method, column.r, variant, column.scenario, column.backbone, column.init))
+    return canonical(
+        CellSpec(method, column.r, variant, column.scenario, column.backbone, column.init)
+    )
 
 
 def sweep_groups() -> dict[str, list[CellSpec]]:

@@ -60,7 +60,9 @@ def save_models(result: CellResult, models_dir: str | None, max_model_mb: float)
         return []
     size = state_megabytes(result.states)
     if size > max_model_mb:
-        result.models_note = f"final models not saved: {size:.0f} MB > tracking.max_model_mb = {max_model_mb:g}"
+        result.models_note = (
+            f"final models not saved: {size:.0f} MB > tracking.max_model_mb = {max_model_mb:g}"
+        )
         return []
     out = Path(models_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -99,7 +101,10 @@ def summary_line(res: CellResult) -> str:
     line = f"{res.spec.label}: {res.accuracy:.2f}% in {res.seconds:.0f}s"
     if res.fogl:
         f = res.fogl
-        line += f", Step 1 {f['step1_rounds']} rounds, {len(f['clusters'])} clusters, eliminated {f['eliminated']}"
+        line += (
+            f", Step 1 {f['step1_rounds']} rounds, {len(f['clusters'])} clusters, "
+            f"eliminated {f['eliminated']}"
+        )
     return line
 
 

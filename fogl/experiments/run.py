@@ -39,7 +39,9 @@ class Datasets:
     @classmethod
     def load(cls, cornell_dir: str | Path, jacquard_dir: str | Path | None = None) -> Datasets:
         has_jacquard = jacquard_dir is not None and Path(jacquard_dir).exists()
-        return cls(load_prepared(cornell_dir), load_prepared(jacquard_dir) if has_jacquard else None)
+        return cls(
+            load_prepared(cornell_dir), load_prepared(jacquard_dir) if has_jacquard else None
+        )
 
 
 @dataclass
@@ -90,7 +92,9 @@ class Run:
             fogl = fogl_record(env, res)
         final = next(h.accuracy for h in reversed(history) if h.accuracy is not None)
         seconds = self.build_seconds + time.perf_counter() - t0
-        return CellResult.from_history(spec, final, [asdict(h) for h in history], seconds, fogl, states)
+        return CellResult.from_history(
+            spec, final, [asdict(h) for h in history], seconds, fogl, states
+        )
 
 
 def fogl_record(env: Environment, res: FoglResult) -> dict:
@@ -110,7 +114,13 @@ def fogl_record(env: Environment, res: FoglResult) -> dict:
 @lru_cache(maxsize=16)
 def _partition(categories: tuple, cfg: PartitionConfig, r: float) -> dict:
     return make_partition(
-        list(categories), cfg.n_robots, list(cfg.robot_categories), r, cfg.test_fraction, cfg.val_fraction, cfg.seed
+        list(categories),
+        cfg.n_robots,
+        list(cfg.robot_categories),
+        r,
+        cfg.test_fraction,
+        cfg.val_fraction,
+        cfg.seed,
     )
 
 
@@ -131,14 +141,26 @@ def start_state(spec: CellSpec, env: Environment, settings: Settings) -> State:
     if spec.init == "scratch":
         return state
     data = env.server_eval
-    key = (spec.init, settings.model, settings.train, settings.pretrain_epochs, settings.seed, len(data), tuple(data.rows[:8].tolist()))
+    key = (
+        spec.init,
+        settings.model,
+        settings.train,
+        settings.pretrain_epochs,
+        settings.seed,
+        len(data),
+        tuple(data.rows[:8].tolist()),
+    )
     if key not in _PRETRAINED:
         rng = np.random.default_rng(np.random.SeedSequence([settings.seed, _STREAM_PRETRAIN]))
-        _PRETRAINED[key] = local_train(env.model, state, data, settings.train, rng, epochs=settings.pretrain_epochs).state
+        _PRETRAINED[key] = local_train(
+            env.model, state, data, settings.train, rng, epochs=settings.pretrain_epochs
+        ).state
     return {k: v.clone() for k, v in _PRETRAINED[key].items()}
 
 
-def build_run(spec: CellSpec, settings: Settings, data: Datasets, partition: dict | None = None) -> Run:
+def build_run(
+    spec: CellSpec, settings: Settings, data: Datasets, partition: dict | None = None
+) -> Run:
     """The run of ``spec``: the backbone's settings, the federation on ``partition`` (default: the
     one :func:`partition_for` deals at ``spec.r``)."""
     t0 = time.perf_counter()

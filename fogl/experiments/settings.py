@@ -43,7 +43,9 @@ class Settings:
         if backbone == "grconvnet":
             return replace(self, model=model)
         fogl = replace(self.fogl, step1_max_rounds=self.regressor_step1_max_rounds)
-        return replace(self, model=model, train=self.regressor_train, rounds=self.regressor_rounds, fogl=fogl)
+        return replace(
+            self, model=model, train=self.regressor_train, rounds=self.regressor_rounds, fogl=fogl
+        )
 
     @classmethod
     def load(cls, path: str | Path = "params.yaml", overrides: dict | None = None) -> Settings:
@@ -80,7 +82,10 @@ class Settings:
             a.get("shift_px", float, low=0.0),
         )
         if augment.zoom_min > augment.zoom_max:
-            raise ConfigError(f"{p.source}: train.augment.zoom_min = {augment.zoom_min} exceeds zoom_max = {augment.zoom_max}")
+            raise ConfigError(
+                f"{p.source}: train.augment.zoom_min = {augment.zoom_min} exceeds zoom_max = "
+                f"{augment.zoom_max}"
+            )
         train = TrainConfig(
             epochs=t.get("local_epochs", int, low=1),
             batch_size=t.get("batch_size", int, low=2),
@@ -93,8 +98,13 @@ class Settings:
             precision=t.get("precision", str, choices=PRECISIONS),
         )
         bandwidth = f.get("bandwidth", object, default=None)
-        if bandwidth is not None and (isinstance(bandwidth, bool) or not isinstance(bandwidth, (int, float)) or bandwidth <= 0):
-            raise ConfigError(f"{p.source}: fogl.bandwidth = {bandwidth!r} must be a positive number or null (estimate)")
+        if bandwidth is not None and (
+            isinstance(bandwidth, bool) or not isinstance(bandwidth, (int, float)) or bandwidth <= 0
+        ):
+            raise ConfigError(
+                f"{p.source}: fogl.bandwidth = {bandwidth!r} must be a positive number or null "
+                "(estimate)"
+            )
         fogl = FoglConfig(
             aux_eval_images=f.get("aux_eval_images", int, low=0),
             beta=f.get("beta", float, low=0.0),
@@ -109,10 +119,21 @@ class Settings:
         rounds = t.get("rounds", int, low=1)
         regressor_rounds = g.get("rounds", int, low=1)
         regressor_cap = g.get("step1_max_rounds", int, low=1)
-        for cap_key, cap, budget_key, budget in (("fogl.step1_max_rounds", fogl.step1_max_rounds, "train.rounds", rounds), ("regressors.step1_max_rounds", regressor_cap, "regressors.rounds", regressor_rounds)):
+        for cap_key, cap, budget_key, budget in (
+            ("fogl.step1_max_rounds", fogl.step1_max_rounds, "train.rounds", rounds),
+            ("regressors.step1_max_rounds", regressor_cap, "regressors.rounds", regressor_rounds),
+        ):
             if cap >= budget:
-                raise ConfigError(f"{p.source}: {cap_key} = {cap} leaves no round for FOGL's Step 2 ({budget_key} = {budget}); make it smaller")
-        distill = DistillConfig(d.get("steps", int, low=0), d.get("batch_size", int, low=2), d.get("lr", float, low=0.0, low_open=True), d.get("gt_weight", float, low=0.0))
+                raise ConfigError(
+                    f"{p.source}: {cap_key} = {cap} leaves no round for FOGL's Step 2 "
+                    f"({budget_key} = {budget}); make it smaller"
+                )
+        distill = DistillConfig(
+            d.get("steps", int, low=0),
+            d.get("batch_size", int, low=2),
+            d.get("lr", float, low=0.0, low_open=True),
+            d.get("gt_weight", float, low=0.0),
+        )
         return cls(
             seed=p.get("seed", int, low=0),
             partition=PartitionConfig.from_params(p),
@@ -126,7 +147,11 @@ class Settings:
             fogl=fogl,
             pretrain_epochs=p.section("pretrain").get("epochs", int, low=1),
             torch_threads=p.section("compute").get("torch_threads", int, low=1),
-            regressor_train=replace(train, epochs=g.get("local_epochs", int, low=1), batch_size=g.get("batch_size", int, low=2)),
+            regressor_train=replace(
+                train,
+                epochs=g.get("local_epochs", int, low=1),
+                batch_size=g.get("batch_size", int, low=2),
+            ),
             regressor_rounds=regressor_rounds,
             regressor_step1_max_rounds=regressor_cap,
         )

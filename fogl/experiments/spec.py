@@ -39,7 +39,9 @@ class CellSpec:
             self.method in KNOWLEDGE_BASED or self.variant == "fogl-l" or self.init != "scratch"
         )
         if needs_server_data and self.scenario == "none":
-            raise ValueError(f"{self.label} needs data on the server (scenario cornell or jacquard)")
+            raise ValueError(
+                f"{self.label} needs data on the server (scenario cornell or jacquard)"
+            )
 
     @property
     def label(self) -> str:

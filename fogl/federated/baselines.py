@@ -15,7 +15,9 @@ from .training import local_train
 _STREAM_ORACLE = 303
 
 
-def train_oracle(env: Environment, start_state: State, schedule: Schedule, progress=None) -> FederationResult:
+def train_oracle(
+    env: Environment, start_state: State, schedule: Schedule, progress=None
+) -> FederationResult:
     """Central training for ``R * E`` epochs (one optimiser throughout), evaluated where
     ``schedule`` says (every ``evaluate_every * E`` epochs, so its curve lines up with the
     federated ones)."""

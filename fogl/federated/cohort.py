@@ -43,7 +43,14 @@ def can_train_together(model, robots: Sequence[Robot], cfg: TrainConfig) -> bool
     )
 
 
-def train_robots(model, robots: Sequence[Robot], start: State | Sequence[State], round_idx: int, prox_mu: float, cohort: bool = True) -> list[LocalUpdate]:
+def train_robots(
+    model,
+    robots: Sequence[Robot],
+    start: State | Sequence[State],
+    round_idx: int,
+    prox_mu: float,
+    cohort: bool = True,
+) -> list[LocalUpdate]:
     """Every robot's local update for one round (stacked when possible, else one by one).
 
     ``start`` is the global model, or one start model per robot (FOGL's Step-2 clusters each
@@ -68,7 +75,13 @@ def _stack(model: GRConvNet, n: int) -> GRConvNet:
     return cache[n]
 
 
-def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Sequence[State], round_idx: int, prox_mu: float) -> list[LocalUpdate]:
+def train_cohort(
+    model: GRConvNet,
+    robots: Sequence[Robot],
+    start: State | Sequence[State],
+    round_idx: int,
+    prox_mu: float,
+) -> list[LocalUpdate]:
     cfg: TrainConfig = robots[0].cfg
     b = cfg.batch_size
     rngs = [r.rng(round_idx) for r in robots]
@@ -80,12 +93,22 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Seque
     starts = [start] * n if isinstance(start, dict) else list(start)
     ordered = [starts[k] for k in order]
     names = {name for name, _ in model.named_parameters()}
-    params = {k: _stacked([s[k] for s in ordered]).requires_grad_(True) for k, v in starts[0].items() if k in names}
-    buffers = {k: _stacked([s[k] for s in ordered]) for k, v in starts[0].items() if v.dim() > 0 and k not in names}
+    params = {
+        k: _stacked([s[k] for s in ordered]).requires_grad_(True)
+        for k, v in starts[0].items()
+        if k in names
+    }
+    buffers = {
+        k: _stacked([s[k] for s in ordered])
+        for k, v in starts[0].items()
+        if v.dim() > 0 and k not in names
+    }
     rows = {k: v.shape[0] // n for k, v in {**params, **buffers}.items()}
     anchor = {k: v.detach().clone() for k, v in params.items()} if prox_mu > 0 else None
     exp_avg = {k: torch.zeros_like(v) for k, v in params.items()}
-    exp_avg_sq = {k: torch.zeros_like(v) for k, v in params.items()} if cfg.optimizer == "adam" else None
+    exp_avg_sq = (
+        {k: torch.zeros_like(v) for k, v in params.items()} if cfg.optimizer == "adam" else None
+    )
     steps = np.zeros(n)  # per position in `order`
     loss_sums = np.zeros(n)
     lr = cfg.lr_at(round_idx)
@@ -104,11 +127,18 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Seque
                     matrices.append(random_affines(b, size, cfg.augment, rngs[k]))
             x = torch.cat(inputs)
             g = max(r.shape[1] for r in rects)
-            r_all = np.concatenate([np.pad(r, ((0, 0), (0, g - r.shape[1]), (0, 0), (0, 0)), constant_values=np.nan) for r in rects])
+            r_all = np.concatenate(
+                [
+                    np.pad(r, ((0, 0), (0, g - r.shape[1]), (0, 0), (0, 0)), constant_values=np.nan)
+                    for r in rects
+                ]
+            )
             if matrices:
                 mats = np.concatenate(matrices)
                 x = warp_images(x, mats)
-                r_all = np.stack([transform_rectangles(r, mm) for r, mm in zip(r_all, mats)]).astype(np.float32)
+                r_all = np.stack(
+                    [transform_rectangles(r, mm) for r, mm in zip(r_all, mats)]
+                ).astype(np.float32)
             y = model.targets(r_all)
             # (m * B, 4, S, S) robot-major -> (B, 4m, S, S) with robot j on channels [4j, 4j + 4)
             x = x.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
@@ -117,10 +147,17 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Seque
             sub.update({k: v[: rows[k] * m] for k, v in buffers.items()})
             with forward_precision(cfg):
                 out = functional_call(_stack(model, m), sub, (x,)).float()
-            per_robot = F.smooth_l1_loss(out, y, reduction="none").view(b, m, 4, size, size).mean(dim=(0, 3, 4)).sum(dim=1)
+            per_robot = (
+                F.smooth_l1_loss(out, y, reduction="none")
+                .view(b, m, 4, size, size)
+                .mean(dim=(0, 3, 4))
+                .sum(dim=1)
+            )
             loss = per_robot.sum()
             if anchor is not None:
-                loss = loss + 0.5 * prox_mu * sum(((sub[k] - anchor[k][: rows[k] * m]) ** 2).sum() for k in params)
+                loss = loss + 0.5 * prox_mu * sum(
+                    ((sub[k] - anchor[k][: rows[k] * m]) ** 2).sum() for k in params
+                )
             grads = torch.autograd.grad(loss, [params[k] for k in params])
             steps[:m] += 1
             loss_sums[:m] += per_robot.detach().double().numpy()
@@ -136,25 +173,36 @@ def train_cohort(model: GRConvNet, robots: Sequence[Robot], start: State | Seque
                 state[key] = buffers[key][pos * rows[key] : (pos + 1) * rows[key]].clone()
             else:  # BatchNorm's num_batches_tracked: one increment per training step
                 state[key] = ref + int(steps[pos])
-        updates[k] = LocalUpdate(robots[k].id, state, len(robots[k].train_data), int(steps[pos]), fednova_normalizer(int(steps[pos]), cfg), float(loss_sums[pos] / steps[pos]))
+        updates[k] = LocalUpdate(
+            robots[k].id,
+            state,
+            len(robots[k].train_data),
+            int(steps[pos]),
+            fednova_normalizer(int(steps[pos]), cfg),
+            float(loss_sums[pos] / steps[pos]),
+        )
     return updates
 
 
 def _stacked(tensors: Sequence[torch.Tensor]) -> torch.Tensor:
-    """The robots' tensors concatenated along dim 0 (channels-last for conv weights, as the model keeps them)."""
+    """The robots' tensors concatenated along dim 0 (channels-last for conv weights, as the model
+    keeps them)."""
     out = torch.cat([t.detach() for t in tensors]).clone()
     return out.contiguous(memory_format=torch.channels_last) if out.dim() == 4 else out
 
 
 def _robot_rows(t: torch.Tensor, m: int, copy_ok: bool = False) -> torch.Tensor:
-    """``t`` as ``(m, -1)``, one row per robot; a view (so updates land in ``t``) unless ``copy_ok``.
+    """``t`` as ``(m, -1)``, one row per robot; a view (so updates land in ``t``) unless
+    ``copy_ok``.
     Channels-last conv weights are contiguous once their channel axis is moved last."""
     if t.dim() == 4:
         t = t.permute(0, 2, 3, 1)
     return t.reshape(m, -1) if copy_ok else t.view(m, -1)
 
 
-def _optimizer_step(cfg: TrainConfig, params, grads, exp_avg, exp_avg_sq, steps, rows, m, lr) -> None:
+def _optimizer_step(
+    cfg: TrainConfig, params, grads, exp_avg, exp_avg_sq, steps, rows, m, lr
+) -> None:
     """One step for the first ``m`` robots of the stack, with torch's Adam / SGD arithmetic.
 
     Each tensor is viewed as ``(m, -1)`` (robot-major), so per-robot quantities (Adam's bias
@@ -173,7 +221,10 @@ def _optimizer_step(cfg: TrainConfig, params, grads, exp_avg, exp_avg_sq, steps,
         if cfg.weight_decay:
             gr = gr.add(w, alpha=cfg.weight_decay)
         if cfg.optimizer == "adam":
-            mom, sq = _robot_rows(exp_avg[key][:n_rows], m), _robot_rows(exp_avg_sq[key][:n_rows], m)
+            mom, sq = (
+                _robot_rows(exp_avg[key][:n_rows], m),
+                _robot_rows(exp_avg_sq[key][:n_rows], m),
+            )
             mom.lerp_(gr, 1 - b1)
             sq.mul_(b2).addcmul_(gr, gr, value=1 - b2)
             denom = (sq.sqrt() / bias2_sqrt).add_(ADAM_EPS)

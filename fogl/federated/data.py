@@ -1,4 +1,5 @@
-"""In-memory grasp data: preprocessed network inputs and their rectangles (no decoding in the hot loop)."""
+"""In-memory grasp data: preprocessed network inputs and their rectangles (no decoding in the hot
+loop)."""
 
 from __future__ import annotations
 
@@ -14,7 +15,8 @@ from ..data.prepared import PreparedDataset
 
 @dataclass
 class GraspData:
-    """``inputs``: ``(N, 4, S, S)`` float32 network inputs; ``rectangles``: ``(N, G, 4, 2)`` NaN-padded
+    """``inputs``: ``(N, 4, S, S)`` float32 network inputs; ``rectangles``: ``(N, G, 4, 2)``
+    NaN-padded
     positive rectangles in working pixels; ``rows``: rows of the prepared dataset they came from."""
 
     inputs: torch.Tensor
@@ -22,9 +24,13 @@ class GraspData:
     rows: np.ndarray
 
     @classmethod
-    def from_prepared(cls, prepared: PreparedDataset, rows: Sequence[int] | None = None) -> GraspData:
+    def from_prepared(
+        cls, prepared: PreparedDataset, rows: Sequence[int] | None = None
+    ) -> GraspData:
         rows = np.arange(len(prepared)) if rows is None else np.asarray(rows, dtype=np.int64)
-        return cls(network_input(prepared.rgb[rows], prepared.depth[rows]), prepared.rectangles[rows], rows)
+        return cls(
+            network_input(prepared.rgb[rows], prepared.depth[rows]), prepared.rectangles[rows], rows
+        )
 
     def __len__(self) -> int:
         return len(self.inputs)
@@ -36,5 +42,16 @@ class GraspData:
     @staticmethod
     def concat(parts: Sequence[GraspData]) -> GraspData:
         g = max(p.rectangles.shape[1] for p in parts)
-        rects = [np.pad(p.rectangles, ((0, 0), (0, g - p.rectangles.shape[1]), (0, 0), (0, 0)), constant_values=np.nan) for p in parts]
-        return GraspData(torch.cat([p.inputs for p in parts]), np.concatenate(rects), np.concatenate([p.rows for p in parts]))
+        rects = [
+            np.pad(
+                p.rectangles,
+                ((0, 0), (0, g - p.rectangles.shape[1]), (0, 0), (0, 0)),
+                constant_values=np.nan,
+            )
+            for p in parts
+        ]
+        return GraspData(
+            torch.cat([p.inputs for p in parts]),
+            np.concatenate(rects),
+            np.concatenate([p.rows for p in parts]),
+        )

@@ -23,10 +23,14 @@ def raw_outputs(model: GraspModel, state: State | None, inputs: torch.Tensor) ->
         model.load_state_dict(state)
     model.eval()
     with torch.inference_mode():
-        return torch.cat([model(inputs[i : i + EVAL_BATCH]) for i in range(0, len(inputs), EVAL_BATCH)])
+        return torch.cat(
+            [model(inputs[i : i + EVAL_BATCH]) for i in range(0, len(inputs), EVAL_BATCH)]
+        )
 
 
-def many_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tensor) -> list[torch.Tensor]:
+def many_outputs(
+    model: GraspModel, states: Sequence[State], inputs: torch.Tensor
+) -> list[torch.Tensor]:
     """Raw outputs of several models on the same inputs.
 
     GR-ConvNets run as one stacked network (:meth:`GRConvNet.stacked`, eval mode): one pass for
@@ -54,9 +58,18 @@ def many_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tenso
     return [y[:, k] for k in range(n)]
 
 
-def ensemble_outputs(model: GraspModel, states: Sequence[State], inputs: torch.Tensor, weights: Sequence[float] | None = None) -> torch.Tensor:
+def ensemble_outputs(
+    model: GraspModel,
+    states: Sequence[State],
+    inputs: torch.Tensor,
+    weights: Sequence[float] | None = None,
+) -> torch.Tensor:
     """Weighted mean of raw outputs over models (uniform by default)."""
-    w = np.full(len(states), 1.0 / len(states)) if weights is None else np.asarray(weights, float) / np.sum(weights)
+    w = (
+        np.full(len(states), 1.0 / len(states))
+        if weights is None
+        else np.asarray(weights, float) / np.sum(weights)
+    )
     return sum(out * float(wi) for out, wi in zip(many_outputs(model, states, inputs), w))
 
 
@@ -67,9 +80,17 @@ def correct_from_outputs(model: GraspModel, outputs: torch.Tensor, data: GraspDa
 
 def accuracy(model: GraspModel, state: State | None, data: GraspData) -> float:
     """Grasp accuracy (percent) of one model on ``data``."""
-    return 100.0 * float(correct_from_outputs(model, raw_outputs(model, state, data.inputs), data).mean())
+    return 100.0 * float(
+        correct_from_outputs(model, raw_outputs(model, state, data.inputs), data).mean()
+    )
 
 
-def ensemble_accuracy(model: GraspModel, states: Sequence[State], data: GraspData, weights=None) -> float:
+def ensemble_accuracy(
+    model: GraspModel, states: Sequence[State], data: GraspData, weights=None
+) -> float:
     """Grasp accuracy (percent) of the output-averaging ensemble of ``states``."""
-    return 100.0 * float(correct_from_outputs(model, ensemble_outputs(model, states, data.inputs, weights), data).mean())
+    return 100.0 * float(
+        correct_from_outputs(
+            model, ensemble_outputs(model, states, data.inputs, weights), data
+        ).mean()
+    )

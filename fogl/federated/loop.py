@@ -38,7 +38,9 @@ class RoundHook:
     another robot's model); ``communication`` reports extra bytes it sent down and up this round;
     ``finished`` ends the loop early."""
 
-    def before_aggregate(self, round_idx: int, global_state: State, updates: list[LocalUpdate]) -> list[LocalUpdate]:
+    def before_aggregate(
+        self, round_idx: int, global_state: State, updates: list[LocalUpdate]
+    ) -> list[LocalUpdate]:
         return updates
 
     def communication(self) -> tuple[int, int]:

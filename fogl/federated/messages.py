@@ -18,7 +18,9 @@ class LocalUpdate:
     state: State
     n_samples: int  # training images (FedAvg weight)
     n_steps: int  # optimiser steps taken (tau_i)
-    normalizer: float  # FedNova's a_i = ||a_i||_1 for the robot's optimiser (tau_i without momentum)
+    normalizer: (
+        float  # FedNova's a_i = ||a_i||_1 for the robot's optimiser (tau_i without momentum)
+    )
     mean_loss: float
 
 

@@ -15,22 +15,57 @@ _STREAM_ROBOT = 101
 
 
 class Robot:
-    def __init__(self, robot_id: int, train: GraspData, validation: GraspData, cfg: TrainConfig, seed: int, dominant: str = ""):
+    def __init__(
+        self,
+        robot_id: int,
+        train: GraspData,
+        validation: GraspData,
+        cfg: TrainConfig,
+        seed: int,
+        dominant: str = "",
+    ):
         self.id = robot_id
-        self.dominant = dominant  # the robot's dominant category (for reports; training never reads it)
+        self.dominant = (
+            dominant  # the robot's dominant category (for reports; training never reads it)
+        )
         self.train_data = train
         self.validation = validation
         self.cfg = cfg
         self.seed = seed
 
     def rng(self, round_idx: int) -> np.random.Generator:
-        return np.random.default_rng(np.random.SeedSequence([self.seed, _STREAM_ROBOT, self.id, round_idx]))
+        return np.random.default_rng(
+            np.random.SeedSequence([self.seed, _STREAM_ROBOT, self.id, round_idx])
+        )
 
-    def train(self, model: GraspModel, global_state: State, round_idx: int, prox_mu: float = 0.0) -> LocalUpdate:
+    def train(
+        self, model: GraspModel, global_state: State, round_idx: int, prox_mu: float = 0.0
+    ) -> LocalUpdate:
         """Train the received global model for E local epochs (fresh optimiser each round)."""
-        result = local_train(model, global_state, self.train_data, self.cfg, self.rng(round_idx), prox_mu=prox_mu, round_idx=round_idx)
-        return LocalUpdate(self.id, result.state, len(self.train_data), result.n_steps, fednova_normalizer(result.n_steps, self.cfg), result.mean_loss)
+        result = local_train(
+            model,
+            global_state,
+            self.train_data,
+            self.cfg,
+            self.rng(round_idx),
+            prox_mu=prox_mu,
+            round_idx=round_idx,
+        )
+        return LocalUpdate(
+            self.id,
+            result.state,
+            len(self.train_data),
+            result.n_steps,
+            fednova_normalizer(result.n_steps, self.cfg),
+            result.mean_loss,
+        )
 
     def evaluate(self, model: GraspModel, request: EvaluationRequest) -> EvaluationReport:
         """Validation accuracy (percent) of every received model, reported under its token."""
-        return EvaluationReport(self.id, {token: accuracy(model, state, self.validation) for token, state in request.models.items()})
+        return EvaluationReport(
+            self.id,
+            {
+                token: accuracy(model, state, self.validation)
+                for token, state in request.models.items()
+            },
+        )

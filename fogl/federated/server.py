@@ -29,7 +29,9 @@ class DistillConfig:
 class Server:
     """Holds the workspace model and, when the scenario has one, the auxiliary set."""
 
-    def __init__(self, model: GraspModel, aux: GraspData | None, distill: DistillConfig | None, seed: int):
+    def __init__(
+        self, model: GraspModel, aux: GraspData | None, distill: DistillConfig | None, seed: int
+    ):
         self.model = model
         self.aux = aux
         self.distill_cfg = distill
@@ -40,9 +42,13 @@ class Server:
         return {name for name, _ in self.model.named_parameters()}
 
     def rng(self, round_idx: int, *stream: int) -> np.random.Generator:
-        return np.random.default_rng(np.random.SeedSequence([self.seed, _STREAM_SERVER, round_idx, *stream]))
+        return np.random.default_rng(
+            np.random.SeedSequence([self.seed, _STREAM_SERVER, round_idx, *stream])
+        )
 
-    def distill(self, student: State, teachers: Sequence[State], round_idx: int, labelled: bool) -> State:
+    def distill(
+        self, student: State, teachers: Sequence[State], round_idx: int, labelled: bool
+    ) -> State:
         """Fine-tune ``student`` on auxiliary batches toward the teachers' mean raw outputs.
 
         FedDF (Lin et al. 2020) uses unlabelled auxiliary images (``labelled=False``): loss = the
@@ -52,12 +58,17 @@ class Server:
         """
         cfg = self.distill_cfg
         if self.aux is None or cfg is None:
-            raise ValueError("distillation needs an auxiliary set on the server (scenario 'cornell' or 'jacquard')")
+            raise ValueError(
+                "distillation needs an auxiliary set on the server (scenario 'cornell' or "
+                "'jacquard')"
+            )
         if cfg.steps == 0 or not teachers:
             return student
         rng = self.rng(round_idx)
         n = len(self.aux)
-        picks = [rng.choice(n, size=min(cfg.batch_size, n), replace=False) for _ in range(cfg.steps)]
+        picks = [
+            rng.choice(n, size=min(cfg.batch_size, n), replace=False) for _ in range(cfg.steps)
+        ]
         used = np.unique(np.concatenate(picks))
         position = {int(i): k for k, i in enumerate(used)}
         inputs = self.aux.inputs[torch.from_numpy(used)]
@@ -71,7 +82,9 @@ class Server:
             out = self.model(inputs[rows])
             loss = self.model.distillation_loss(out, teacher[rows])
             if labelled:
-                loss = loss + cfg.gt_weight * self.model.loss(out, self.model.targets(self.aux.rectangles[idx], rng))
+                loss = loss + cfg.gt_weight * self.model.loss(
+                    out, self.model.targets(self.aux.rectangles[idx], rng)
+                )
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()

@@ -61,10 +61,14 @@ def forward_precision(cfg: TrainConfig):
     raise ValueError(f"unknown precision {cfg.precision!r}; known: {PRECISIONS}")
 
 
-def make_optimizer(params, kind: str, lr: float, momentum: float = 0.0, weight_decay: float = 0.0) -> torch.optim.Optimizer:
+def make_optimizer(
+    params, kind: str, lr: float, momentum: float = 0.0, weight_decay: float = 0.0
+) -> torch.optim.Optimizer:
     # foreach: one fused update over all tensors (the per-tensor loop costs ~10% of a CPU step)
     if kind == "sgd":
-        return torch.optim.SGD(params, lr=lr, momentum=momentum, weight_decay=weight_decay, foreach=True)
+        return torch.optim.SGD(
+            params, lr=lr, momentum=momentum, weight_decay=weight_decay, foreach=True
+        )
     if kind == "adam":
         return torch.optim.Adam(params, lr=lr, weight_decay=weight_decay, foreach=True)
     raise ValueError(f"unknown optimizer {kind!r}; known: {OPTIMIZERS}")
@@ -73,7 +77,8 @@ def make_optimizer(params, kind: str, lr: float, momentum: float = 0.0, weight_d
 def batches(n: int, batch_size: int, rng: np.random.Generator) -> list[np.ndarray]:
     """One epoch of mini-batch indices over ``n`` items: ``ceil(n / B)`` batches of exactly ``B``
     (the last one completed with the first items of the epoch's permutation), or one batch of all
-    ``n`` when ``n <= B``. Equal batch sizes let every robot's step run in one stacked computation."""
+    ``n`` when ``n <= B``. Equal batch sizes let every robot's step run in one stacked
+    computation."""
     order = rng.permutation(n)
     if n <= batch_size:
         return [order]
@@ -118,7 +123,9 @@ def local_train(
     model.train()
     torch.manual_seed(int(rng.integers(2**62)))
     params = list(model.parameters())
-    opt = make_optimizer(params, cfg.optimizer, cfg.lr_at(round_idx), cfg.momentum, cfg.weight_decay)
+    opt = make_optimizer(
+        params, cfg.optimizer, cfg.lr_at(round_idx), cfg.momentum, cfg.weight_decay
+    )
     if optimizer_state is not None:
         opt.load_state_dict(optimizer_state)
         for group in opt.param_groups:
@@ -127,13 +134,17 @@ def local_train(
     steps, loss_sum = 0, 0.0
     for _ in range(cfg.epochs if epochs is None else epochs):
         for idx in batches(len(data), cfg.batch_size, rng):
-            x, rects = augment_batch(data.inputs[torch.from_numpy(idx)], data.rectangles[idx], cfg.augment, rng)
+            x, rects = augment_batch(
+                data.inputs[torch.from_numpy(idx)], data.rectangles[idx], cfg.augment, rng
+            )
             with forward_precision(cfg):
                 outputs = model(x)
             loss = model.loss(outputs.float(), model.targets(rects, rng))
             loss_sum += float(loss.detach())
             if anchor is not None:
-                loss = loss + 0.5 * prox_mu * sum(((p - a) ** 2).sum() for p, a in zip(params, anchor))
+                loss = loss + 0.5 * prox_mu * sum(
+                    ((p - a) ** 2).sum() for p, a in zip(params, anchor)
+                )
             opt.zero_grad(set_to_none=True)
             loss.backward()
             opt.step()

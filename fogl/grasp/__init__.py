@@ -2,7 +2,8 @@
 
 Public, stable API:
 
-- ``rectangle_iou(a, b) -> float``: exact IoU of two ``(4, 2)`` rectangles of ``(x, y)`` pixel corners.
+- ``rectangle_iou(a, b) -> float``: exact IoU of two ``(4, 2)`` rectangles of ``(x, y)`` pixel
+corners.
 - ``grasp_correct(pred, gts) -> bool``: angle difference < 30 deg (mod 180) and IoU > 0.25 with some
   positive ground-truth rectangle.
 

@@ -30,7 +30,9 @@ from .rectangles import CX, CY, JAW, OPENING, THETA
 GAUSSIAN_TRUNCATE = 4.0
 
 
-def encode_grasp_maps(grasps: torch.Tensor, valid: torch.Tensor, height: int, width: int, width_scale: float) -> torch.Tensor:
+def encode_grasp_maps(
+    grasps: torch.Tensor, valid: torch.Tensor, height: int, width: int, width_scale: float
+) -> torch.Tensor:
     """Target maps from positive grasps.
 
     Args:
@@ -67,7 +69,13 @@ def encode_grasp_maps(grasps: torch.Tensor, valid: torch.Tensor, height: int, wi
     q = covered.to(dtype)
     two_theta = 2.0 * picked[..., THETA]
     maps = torch.stack(
-        [q, torch.cos(two_theta) * q, torch.sin(two_theta) * q, picked[..., OPENING] / width_scale * q], dim=1
+        [
+            q,
+            torch.cos(two_theta) * q,
+            torch.sin(two_theta) * q,
+            picked[..., OPENING] / width_scale * q,
+        ],
+        dim=1,
     )
     return maps
 
@@ -80,7 +88,8 @@ def gaussian_kernel1d(sigma: float) -> torch.Tensor:
 
 
 def gaussian_filter(maps: torch.Tensor, sigma: float) -> torch.Tensor:
-    """Separable Gaussian blur of ``(B, C, H, W)`` maps, edges replicated; ``sigma`` in pixels (0 = none)."""
+    """Separable Gaussian blur of ``(B, C, H, W)`` maps, edges replicated; ``sigma`` in pixels (0 =
+    none)."""
     if sigma <= 0:
         return maps
     k = gaussian_kernel1d(sigma).to(maps.dtype)

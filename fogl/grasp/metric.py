@@ -53,7 +53,8 @@ def _signed_area(poly: np.ndarray) -> float:
 
 
 def _clip_convex(subject: np.ndarray, clipper: np.ndarray) -> np.ndarray:
-    """Sutherland-Hodgman: the part of convex ``subject`` inside convex ``clipper`` (positive orientation)."""
+    """Sutherland-Hodgman: the part of convex ``subject`` inside convex ``clipper`` (positive
+    orientation)."""
     output = [tuple(p) for p in subject]
     n = len(clipper)
     for i in range(n):
@@ -73,7 +74,9 @@ def _clip_convex(subject: np.ndarray, clipper: np.ndarray) -> np.ndarray:
             if cur_side >= 0:
                 if prev_side < 0:
                     t = prev_side / (prev_side - cur_side)
-                    output.append((prev[0] + t * (cur[0] - prev[0]), prev[1] + t * (cur[1] - prev[1])))
+                    output.append(
+                        (prev[0] + t * (cur[0] - prev[0]), prev[1] + t * (cur[1] - prev[1]))
+                    )
                 output.append(cur)
             elif prev_side >= 0:
                 t = prev_side / (prev_side - cur_side)
@@ -127,10 +130,15 @@ def grasp_correct(
     return bool(_correct_against(pred, gts, angle_threshold_deg, iou_threshold))
 
 
-def _correct_against(pred: np.ndarray, gts: np.ndarray, angle_threshold_deg: float, iou_threshold: float) -> bool:
+def _correct_against(
+    pred: np.ndarray, gts: np.ndarray, angle_threshold_deg: float, iou_threshold: float
+) -> bool:
     pred_grasp = rectangles_to_grasps(pred)
     gt_grasps = rectangles_to_grasps(gts)
-    angle_ok = np.degrees(angle_difference(pred_grasp[2], gt_grasps[:, 2])) < angle_threshold_deg - ANGLE_TOLERANCE_DEG
+    angle_ok = (
+        np.degrees(angle_difference(pred_grasp[2], gt_grasps[:, 2]))
+        < angle_threshold_deg - ANGLE_TOLERANCE_DEG
+    )
     if not angle_ok.any():
         return False
     # Rectangles whose circumscribed circles do not meet cannot overlap: skip the exact clip.
@@ -164,7 +172,9 @@ def grasp_accuracy(
         raise ValueError("grasp_accuracy needs at least one image")
     if len(preds) != len(gts_per_image):
         raise ValueError(f"{len(preds)} predictions but {len(gts_per_image)} ground-truth sets")
-    return 100.0 * float(np.mean(correct_flags(preds, gts_per_image, angle_threshold_deg, iou_threshold)))
+    return 100.0 * float(
+        np.mean(correct_flags(preds, gts_per_image, angle_threshold_deg, iou_threshold))
+    )
 
 
 def correct_flags(

@@ -13,8 +13,9 @@ Conventions used everywhere in FOGL (and stated again where they matter):
   radians = direction of the opening in image coordinates (x right, y down, so a positive angle
   turns clockwise on screen), wrapped to ``[-pi/2, pi/2)`` because a parallel-jaw grasp is
   symmetric under a half turn; opening and jaw size in pixels. Batches have shape ``(..., 5)``.
-* **Affine maps** are ``(2, 3)`` float arrays ``M`` sending a point ``p`` to ``M[:, :2] @ p + M[:, 2]``
-  (the same matrices ``cv2.warpAffine`` takes), composed with :func:`compose`.
+* **Affine maps** are ``(2, 3)`` float arrays ``M`` sending a point ``p`` to
+  ``M[:, :2] @ p + M[:, 2]`` (the same matrices ``cv2.warpAffine`` takes), composed with
+  :func:`compose`.
 """
 
 from __future__ import annotations
@@ -32,7 +33,8 @@ def wrap_angle(theta):
 
 
 def angle_difference(a, b):
-    """Smallest difference between grasp angles ``a`` and ``b`` (radians) modulo pi, in ``[0, pi/2]``."""
+    """Smallest difference between grasp angles ``a`` and ``b`` (radians) modulo pi, in
+    ``[0, pi/2]``."""
     d = np.abs(wrap_angle(np.asarray(a, dtype=np.float64) - np.asarray(b, dtype=np.float64)))
     return np.minimum(d, np.pi - d)
 
@@ -64,7 +66,8 @@ def rectangles_to_grasps(rectangles) -> np.ndarray:
     """Inverse of :func:`grasps_to_rectangles`.
 
     Annotated rectangles are rarely exact rectangles, so the opening vector is the mean of the two
-    opening edges (``p1 -> p2`` and ``p0 -> p3``) and the jaw vector the mean of the two plate edges.
+    opening edges (``p1 -> p2`` and ``p0 -> p3``) and the jaw vector the mean of the two plate
+    edges.
 
     Args:
         rectangles: ``(..., 4, 2)`` corners in Cornell order (pixels).
@@ -121,12 +124,15 @@ def compose(*matrices) -> np.ndarray:
     out = identity_matrix()
     for m in reversed(matrices):
         m = np.asarray(m, dtype=np.float64)
-        out = np.concatenate([m[:, :2] @ out[:, :2], (m[:, :2] @ out[:, 2] + m[:, 2])[:, None]], axis=1)
+        out = np.concatenate(
+            [m[:, :2] @ out[:, :2], (m[:, :2] @ out[:, 2] + m[:, 2])[:, None]], axis=1
+        )
     return out
 
 
 def crop_resize_matrix(x0: float, y0: float, crop: float, size: int) -> np.ndarray:
-    """Map taking a ``crop x crop`` window whose top-left pixel is ``(x0, y0)`` to a ``size x size`` image."""
+    """Map taking a ``crop x crop`` window whose top-left pixel is ``(x0, y0)`` to a
+    ``size x size`` image."""
     return compose(scale_matrix(size / crop), translation_matrix(-x0, -y0))
 
 

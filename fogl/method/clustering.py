@@ -21,7 +21,9 @@ def canonical_labels(labels: Sequence[int]) -> tuple[int, ...]:
     return tuple(out)
 
 
-def mean_shift_labels(features: np.ndarray, bandwidth: float | None, quantile: float, seed: int) -> np.ndarray:
+def mean_shift_labels(
+    features: np.ndarray, bandwidth: float | None, quantile: float, seed: int
+) -> np.ndarray:
     """Mean-shift cluster labels for ``(n, d)`` features (one row per robot).
 
     Args:

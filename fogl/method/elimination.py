@@ -10,14 +10,17 @@ def validate_matrix(M) -> np.ndarray:
     if m.ndim != 2 or m.shape[0] != m.shape[1]:
         raise ValueError(f"the cross-evaluation matrix must be square (N, N), got shape {m.shape}")
     if not np.isfinite(m).all() or m.min() < 0 or m.max() > 100:
-        raise ValueError("the cross-evaluation matrix holds accuracies in percent: finite values in [0, 100]")
+        raise ValueError(
+            "the cross-evaluation matrix holds accuracies in percent: finite values in [0, 100]"
+        )
     return m
 
 
 def dominators(M, beta: float) -> dict[int, list[int]]:
     """For each robot j, the robots i whose model dominates j's by eq. (2):
 
-    i) ``M[j, j] < M[i, j]`` and ``M[j, i] < M[i, i]``  (i's model beats j's on both validation sets)
+    i) ``M[j, j] < M[i, j]`` and ``M[j, i] < M[i, i]``  (i's model beats j's on both validation
+    sets)
     ii) ``beta < |M[j, j] - M[i, j]|``                  (by more than beta points on j's own set)
 
     with ``M[i, j] = P_{i -> j}``, the accuracy (%) of robot i's model on robot j's validation set.

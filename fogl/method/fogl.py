@@ -77,7 +77,9 @@ class Step1Round:
     tokens: list = field(default_factory=list)  # the opaque tokens, in the order sent
 
 
-def evaluate_on_robots(model: GraspModel, robots: Sequence[Robot], request: EvaluationRequest, batched: bool = True) -> list[EvaluationReport]:
+def evaluate_on_robots(
+    model: GraspModel, robots: Sequence[Robot], request: EvaluationRequest, batched: bool = True
+) -> list[EvaluationReport]:
     """Every robot's report on the request's models.
 
     ``batched=False`` asks each robot in turn (the protocol as a deployment runs it). ``batched``
@@ -90,7 +92,9 @@ def evaluate_on_robots(model: GraspModel, robots: Sequence[Robot], request: Eval
     bounds = np.cumsum([0] + [len(r.validation) for r in robots])
     reports = [EvaluationReport(r.id) for r in robots]
     tokens = list(request.models)
-    for token, outputs in zip(tokens, many_outputs(model, [request.models[t] for t in tokens], pooled.inputs)):
+    for token, outputs in zip(
+        tokens, many_outputs(model, [request.models[t] for t in tokens], pooled.inputs)
+    ):
         ok = correct_from_outputs(model, outputs, pooled)
         for k, report in enumerate(reports):
             report.accuracy[token] = 100.0 * float(ok[bounds[k] : bounds[k + 1]].mean())
@@ -103,7 +107,9 @@ class StabilityRule:
 
     def __init__(self, gamma: int, max_rounds: int):
         if gamma < 1 or max_rounds < 1:
-            raise ValueError(f"gamma and step1_max_rounds must be >= 1, got {gamma} and {max_rounds}")
+            raise ValueError(
+                f"gamma and step1_max_rounds must be >= 1, got {gamma} and {max_rounds}"
+            )
         self.gamma, self.max_rounds = gamma, max_rounds
         self.seen: list[tuple] = []
         self.streak = 0
@@ -123,7 +129,12 @@ class CrossEvaluation(RoundHook):
         aux_eval = env.server_eval
         if cfg.light and aux_eval is None:
             raise ValueError("FOGL-l needs an auxiliary set on the server")
-        self.cfg, self.model, self.robots, self.seed = cfg, env.model, list(env.robots), env.server.seed
+        self.cfg, self.model, self.robots, self.seed = (
+            cfg,
+            env.model,
+            list(env.robots),
+            env.server.seed,
+        )
         self.aux_eval = aux_eval
         self.batched = batched
         self.rounds: list[Step1Round] = []
@@ -141,7 +152,9 @@ class CrossEvaluation(RoundHook):
             self.chunks = [c for c in chunks if len(c)]
 
     # -- robots' side of the exchange, through plain messages ---------------------------------
-    def cross_evaluate(self, round_idx: int, updates: Sequence[LocalUpdate]) -> tuple[np.ndarray, list[str]]:
+    def cross_evaluate(
+        self, round_idx: int, updates: Sequence[LocalUpdate]
+    ) -> tuple[np.ndarray, list[str]]:
         """``M`` for this round's local models; each robot sees only tokens, in a fresh order."""
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, _STREAM_TOKENS, round_idx]))
         order = rng.permutation(len(updates))
@@ -179,10 +192,14 @@ class CrossEvaluation(RoundHook):
             for j in np.flatnonzero(overall < overall.mean() - cfg.aux_margin):
                 eliminated.setdefault(int(j), -1)
         keep = [k for k in range(n) if k not in eliminated]
-        parts = ([m[keep]] if m is not None else []) + ([profile[keep]] if profile is not None else [])
+        parts = ([m[keep]] if m is not None else []) + (
+            [profile[keep]] if profile is not None else []
+        )
         labels = np.full(n, -1)
         if keep:
-            labels[keep] = mean_shift_labels(np.concatenate(parts, axis=1), cfg.bandwidth, cfg.bandwidth_quantile, self.seed)
+            labels[keep] = mean_shift_labels(
+                np.concatenate(parts, axis=1), cfg.bandwidth, cfg.bandwidth_quantile, self.seed
+            )
         labels = list(canonical_labels(labels))
         self._finished = self.stability.observe(labels)
         self.rounds.append(
@@ -190,7 +207,10 @@ class CrossEvaluation(RoundHook):
                 round_idx,
                 None if m is None else m.round(4).tolist(),
                 None if profile is None else profile.round(4).tolist(),
-                {updates[j].robot: (updates[i].robot if i >= 0 else -1) for j, i in eliminated.items()},
+                {
+                    updates[j].robot: (updates[i].robot if i >= 0 else -1)
+                    for j, i in eliminated.items()
+                },
                 labels,
                 tokens,
             )
@@ -211,7 +231,10 @@ class CrossEvaluation(RoundHook):
 
     def round_extra(self):
         last = self.rounds[-1]
-        return {"clusters": len({k for k in last.labels if k >= 0}), "eliminated": len(last.eliminated)}
+        return {
+            "clusters": len({k for k in last.labels if k >= 0}),
+            "eliminated": len(last.eliminated),
+        }
 
     @property
     def finished(self) -> bool:
@@ -245,7 +268,12 @@ class FoglResult:
 
 
 def run_step1(
-    strategy: Strategy, cfg: FoglConfig, env: Environment, start_state: State, schedule: Schedule, progress=None
+    strategy: Strategy,
+    cfg: FoglConfig,
+    env: Environment,
+    start_state: State,
+    schedule: Schedule,
+    progress=None,
 ) -> Step1Outcome:
     """Step 1: the base algorithm's rounds with cross-evaluation, elimination and clustering,
     until the clustering is stable (or the cap, or the budget of ``schedule.rounds``)."""
@@ -257,7 +285,9 @@ def run_step1(
     return Step1Outcome(res.state, res.history, hook.rounds)
 
 
-def step2_clusters(robots: Sequence[Robot], labels: Sequence[int]) -> tuple[list[list[Robot]], list[int]]:
+def step2_clusters(
+    robots: Sequence[Robot], labels: Sequence[int]
+) -> tuple[list[list[Robot]], list[int]]:
     """The clusters of non-eliminated robots (by label order) and the eliminated robots' ids.
     If every robot was eliminated (possible only through a domination cycle) they all stay, as
     one cluster."""
@@ -270,13 +300,21 @@ def step2_clusters(robots: Sequence[Robot], labels: Sequence[int]) -> tuple[list
 
 
 def run_step2(
-    strategy: Strategy, cfg: FoglConfig, env: Environment, step1: Step1Outcome, schedule: Schedule, progress=None
+    strategy: Strategy,
+    cfg: FoglConfig,
+    env: Environment,
+    step1: Step1Outcome,
+    schedule: Schedule,
+    progress=None,
 ) -> tuple[list[State], list[float], list[RoundRecord]]:
     """Step 2: each cluster runs the base algorithm from the Step-1 global model for the rest of
     the budget of ``schedule.rounds``, in lockstep; the history records the ensemble's accuracy."""
     clusters, _ = step2_clusters(env.robots, step1.labels)
     states = [step1.state for _ in clusters]
-    weights = [float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0 for c in clusters]
+    weights = [
+        float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0
+        for c in clusters
+    ]
     steps = range(len(step1.history), schedule.rounds)
     history = []
     for round_idx in progress(steps) if progress and len(steps) else steps:
@@ -284,12 +322,19 @@ def run_step2(
         states, mean_loss, down, up, _ = federated_round(strategy, env, clusters, states, round_idx)
         evaluate = schedule.evaluates(round_idx)
         acc = ensemble_accuracy(env.model, states, env.test, weights) if evaluate else None
-        history.append(RoundRecord(round_idx, acc, mean_loss, down, up, {"clusters": len(clusters)}))
+        history.append(
+            RoundRecord(round_idx, acc, mean_loss, down, up, {"clusters": len(clusters)})
+        )
     return states, weights, history
 
 
 def run_fogl(
-    strategy: Strategy, cfg: FoglConfig, env: Environment, start_state: State, schedule: Schedule, progress=None
+    strategy: Strategy,
+    cfg: FoglConfig,
+    env: Environment,
+    start_state: State,
+    schedule: Schedule,
+    progress=None,
 ) -> FoglResult:
     """FOGL-X (or FOGL-X-l with ``cfg.light``) for a budget of ``schedule.rounds`` rounds."""
     step1 = run_step1(strategy, cfg, env, start_state, schedule, progress)
@@ -307,7 +352,9 @@ def run_fogl(
     )
 
 
-def cluster_agreement(clusters: Sequence[Sequence[int]], dominant_categories: Sequence[str]) -> dict:
+def cluster_agreement(
+    clusters: Sequence[Sequence[int]], dominant_categories: Sequence[str]
+) -> dict:
     """Adjusted Rand index of the Step-2 clusters (non-eliminated robots) against the robots'
     dominant categories and against home/office. 1 = the same grouping, about 0 = chance.
     ``dominant_categories[k]`` is robot k's category."""
@@ -321,4 +368,7 @@ def cluster_agreement(clusters: Sequence[Sequence[int]], dominant_categories: Se
     large = [LARGE_OF.get(c, c) for c in category]
     if len(robots) < 2:
         return {"ari_category": float("nan"), "ari_home_office": float("nan")}
-    return {"ari_category": float(adjusted_rand_score(category, found)), "ari_home_office": float(adjusted_rand_score(large, found))}
+    return {
+        "ari_category": float(adjusted_rand_score(category, found)),
+        "ari_home_office": float(adjusted_rand_score(large, found)),
+    }

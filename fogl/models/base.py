@@ -17,8 +17,10 @@ class GraspModel(nn.Module):
     * ``targets(rectangles, rng)``: training targets from ``(B, G, 4, 2)`` NaN-padded positive
       rectangles in working pixels.
     * ``loss(outputs, targets)``: scalar training loss (mean over the batch).
-    * ``distillation_loss(outputs, teacher_outputs)``: scalar loss pulling outputs toward a teacher's.
-    * ``decode(outputs)``: ``(B, 5)`` top-1 grasps ``(cx, cy, theta, opening, jaw)``, pixels / radians.
+    * ``distillation_loss(outputs, teacher_outputs)``: scalar loss pulling outputs toward a
+    teacher's.
+    * ``decode(outputs)``: ``(B, 5)`` top-1 grasps ``(cx, cy, theta, opening, jaw)``, pixels /
+    radians.
     """
 
     image_size: int
@@ -29,7 +31,9 @@ class GraspModel(nn.Module):
     def loss(self, outputs: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
         raise NotImplementedError
 
-    def distillation_loss(self, outputs: torch.Tensor, teacher_outputs: torch.Tensor) -> torch.Tensor:
+    def distillation_loss(
+        self, outputs: torch.Tensor, teacher_outputs: torch.Tensor
+    ) -> torch.Tensor:
         return self.loss(outputs, teacher_outputs)
 
     def decode(self, outputs: torch.Tensor) -> np.ndarray:

@@ -17,7 +17,11 @@ class OutputEnsemble(GraspModel):
     def __init__(self, members: Sequence[GraspModel], weights: Sequence[float] | None = None):
         super().__init__()
         self.members = nn.ModuleList(members)
-        w = torch.ones(len(members)) if weights is None else torch.as_tensor(list(weights), dtype=torch.float32)
+        w = (
+            torch.ones(len(members))
+            if weights is None
+            else torch.as_tensor(list(weights), dtype=torch.float32)
+        )
         self.register_buffer("weights", w / w.sum())
         self.image_size = members[0].image_size
 

@@ -37,7 +37,16 @@ class GRConvNet(GraspModel):
     round in one such stack (:mod:`fogl.federated.cohort`); each parameter's first dimension is
     the models' concatenation, so stacking state dicts is concatenation along dim 0."""
 
-    def __init__(self, image_size: int, channel_size: int = 32, dropout: float = 0.0, input_channels: int = 4, quality_sigma_px: float = 2.0, jaw_ratio: float = 0.5, groups: int = 1):
+    def __init__(
+        self,
+        image_size: int,
+        channel_size: int = 32,
+        dropout: float = 0.0,
+        input_channels: int = 4,
+        quality_sigma_px: float = 2.0,
+        jaw_ratio: float = 0.5,
+        groups: int = 1,
+    ):
         super().__init__()
         if image_size % 4:
             raise ValueError(f"GR-ConvNet needs an image size divisible by 4, got {image_size}")
@@ -55,9 +64,13 @@ class GRConvNet(GraspModel):
         self.conv3 = nn.Conv2d(2 * c * g, 4 * c * g, 4, stride=2, padding=1, groups=g)
         self.bn3 = nn.BatchNorm2d(4 * c * g)
         self.res = nn.Sequential(*[ResidualBlock(4 * c, g) for _ in range(5)])
-        self.conv4 = nn.ConvTranspose2d(4 * c * g, 2 * c * g, 4, stride=2, padding=1, output_padding=1, groups=g)
+        self.conv4 = nn.ConvTranspose2d(
+            4 * c * g, 2 * c * g, 4, stride=2, padding=1, output_padding=1, groups=g
+        )
         self.bn4 = nn.BatchNorm2d(2 * c * g)
-        self.conv5 = nn.ConvTranspose2d(2 * c * g, c * g, 4, stride=2, padding=2, output_padding=1, groups=g)
+        self.conv5 = nn.ConvTranspose2d(
+            2 * c * g, c * g, 4, stride=2, padding=2, output_padding=1, groups=g
+        )
         self.bn5 = nn.BatchNorm2d(c * g)
         self.conv6 = nn.ConvTranspose2d(c * g, c * g, 9, stride=1, padding=4, groups=g)
         self.dropout = nn.Dropout(dropout) if dropout > 0 else nn.Identity()
@@ -66,7 +79,14 @@ class GRConvNet(GraspModel):
 
     def stacked(self, n: int) -> GRConvNet:
         """An empty stack of ``n`` models with this model's configuration (channels-last)."""
-        return GRConvNet(self.image_size, self.channel_size, self.dropout_p, quality_sigma_px=self.quality_sigma_px, jaw_ratio=self.jaw_ratio, groups=n).to(memory_format=torch.channels_last)
+        return GRConvNet(
+            self.image_size,
+            self.channel_size,
+            self.dropout_p,
+            quality_sigma_px=self.quality_sigma_px,
+            jaw_ratio=self.jaw_ratio,
+            groups=n,
+        ).to(memory_format=torch.channels_last)
 
     def forward(self, x):
         x = x.contiguous(memory_format=torch.channels_last)
@@ -88,7 +108,13 @@ class GRConvNet(GraspModel):
         rects = np.asarray(rectangles)
         valid = np.isfinite(rects).all(axis=(2, 3))
         grasps = rectangles_to_grasps(np.nan_to_num(rects))
-        return encode_grasp_maps(torch.from_numpy(grasps).float(), torch.from_numpy(valid), self.image_size, self.image_size, self.width_scale)
+        return encode_grasp_maps(
+            torch.from_numpy(grasps).float(),
+            torch.from_numpy(valid),
+            self.image_size,
+            self.image_size,
+            self.width_scale,
+        )
 
     def loss(self, outputs, targets):
         # sum over the four maps of the mean smooth-L1 (GR-ConvNet)
@@ -96,5 +122,7 @@ class GRConvNet(GraspModel):
         return per_map.sum()
 
     def decode(self, outputs):
-        grasps, _ = decode_grasp_maps(outputs, 1, self.quality_sigma_px, self.width_scale, self.jaw_ratio)
+        grasps, _ = decode_grasp_maps(
+            outputs, 1, self.quality_sigma_px, self.width_scale, self.jaw_ratio
+        )
         return grasps[:, 0]

@@ -32,7 +32,13 @@ def build_model(cfg: ModelConfig) -> GraspModel:
     if cfg.name == "grconvnet":
         from .grconvnet import GRConvNet
 
-        model = GRConvNet(cfg.image_size, cfg.channel_size, cfg.dropout, quality_sigma_px=cfg.quality_sigma_px, jaw_ratio=cfg.jaw_ratio)
+        model = GRConvNet(
+            cfg.image_size,
+            cfg.channel_size,
+            cfg.dropout,
+            quality_sigma_px=cfg.quality_sigma_px,
+            jaw_ratio=cfg.jaw_ratio,
+        )
     elif cfg.name in ("alexnet", "resnet50"):
         from .regressors import GraspRegressor
 

@@ -22,11 +22,25 @@ OUTPUTS = 6
 
 
 def _four_channel(conv: nn.Conv2d) -> nn.Conv2d:
-    return nn.Conv2d(4, conv.out_channels, conv.kernel_size, conv.stride, conv.padding, bias=conv.bias is not None)
+    return nn.Conv2d(
+        4,
+        conv.out_channels,
+        conv.kernel_size,
+        conv.stride,
+        conv.padding,
+        bias=conv.bias is not None,
+    )
 
 
 class GraspRegressor(GraspModel):
-    def __init__(self, backbone: str, image_size: int, input_px: int, jaw_ratio: float = 0.5, alexnet_hidden: int = 4096):
+    def __init__(
+        self,
+        backbone: str,
+        image_size: int,
+        input_px: int,
+        jaw_ratio: float = 0.5,
+        alexnet_hidden: int = 4096,
+    ):
         super().__init__()
         import torchvision
 
@@ -38,8 +52,12 @@ class GraspRegressor(GraspModel):
             net.features[0] = _four_channel(net.features[0])
             if alexnet_hidden != 4096:  # a narrower head (the default scale's shrink; same layout)
                 net.classifier = nn.Sequential(
-                    nn.Dropout(0.5), nn.Linear(256 * 6 * 6, alexnet_hidden), nn.ReLU(inplace=True),
-                    nn.Dropout(0.5), nn.Linear(alexnet_hidden, alexnet_hidden), nn.ReLU(inplace=True),
+                    nn.Dropout(0.5),
+                    nn.Linear(256 * 6 * 6, alexnet_hidden),
+                    nn.ReLU(inplace=True),
+                    nn.Dropout(0.5),
+                    nn.Linear(alexnet_hidden, alexnet_hidden),
+                    nn.ReLU(inplace=True),
                     nn.Linear(alexnet_hidden, OUTPUTS),
                 )
         elif backbone == "resnet50":
@@ -51,7 +69,9 @@ class GraspRegressor(GraspModel):
 
     def forward(self, x):
         if x.shape[-1] != self.input_px:
-            x = F.interpolate(x, size=(self.input_px, self.input_px), mode="bilinear", align_corners=False)
+            x = F.interpolate(
+                x, size=(self.input_px, self.input_px), mode="bilinear", align_corners=False
+            )
         return self.net(x.contiguous(memory_format=torch.channels_last))
 
     def targets(self, rectangles, rng):
@@ -72,4 +92,13 @@ class GraspRegressor(GraspModel):
         s = float(self.image_size)
         theta = 0.5 * np.arctan2(o[:, 3], o[:, 2])
         opening = np.abs(o[:, 4]) * s
-        return np.stack([o[:, 0] * s, o[:, 1] * s, (theta + np.pi / 2) % np.pi - np.pi / 2, opening, opening * self.jaw_ratio], axis=1)
+        return np.stack(
+            [
+                o[:, 0] * s,
+                o[:, 1] * s,
+                (theta + np.pi / 2) % np.pi - np.pi / 2,
+                opening,
+                opening * self.jaw_ratio,
+            ],
+            axis=1,
+        )

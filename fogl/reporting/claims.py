@@ -14,7 +14,13 @@ import numpy as np
 Values = dict[tuple[int, str, str], float | None]
 COLUMNS = ("IID", "r=0.25", "r=0.5", "r=0.75", "r=1.0")
 NON_IID = COLUMNS[1:]
-BASES = (("Avg", "FedAvg"), ("Prox", "FedProx"), ("Nova", "FedNova"), ("Distill", "FedDistill"), ("Dfusion", "FedDfusion"))
+BASES = (
+    ("Avg", "FedAvg"),
+    ("Prox", "FedProx"),
+    ("Nova", "FedNova"),
+    ("Distill", "FedDistill"),
+    ("Dfusion", "FedDfusion"),
+)
 
 
 def _get(v: Values, t: int, row: str, col: str) -> float | None:
@@ -38,73 +44,141 @@ def _gains(v: Values, table: int, columns, suffix: str = "", bases=BASES) -> lis
 
 def accuracy_falls_with_r(v: Values) -> tuple[str, float]:
     rows = ("Ensemble", "FedAvg", "FedProx", "FedNova", "FOGL-Avg", "FOGL-Prox", "FOGL-Nova")
-    drops = [_get(v, 2, row, "IID") - _get(v, 2, row, "r=1.0") for row in rows if _get(v, 2, row, "IID") is not None and _get(v, 2, row, "r=1.0") is not None]
-    return "Table II: accuracy falls from IID to r = 1.0 for every algorithm (smallest drop, points)", min(drops, default=float("nan"))
+    drops = [
+        _get(v, 2, row, "IID") - _get(v, 2, row, "r=1.0")
+        for row in rows
+        if _get(v, 2, row, "IID") is not None and _get(v, 2, row, "r=1.0") is not None
+    ]
+    return (
+        "Table II: accuracy falls from IID to r = 1.0 for every algorithm (smallest drop, points)",
+        min(drops, default=float("nan")),
+    )
 
 
 def fogl_wins_non_iid(v: Values) -> tuple[str, float]:
     g = _gains(v, 2, NON_IID, bases=BASES[:3])
-    return "Table II: FOGL beats its base algorithm in most non-IID cells (% of cells)", 100.0 * float(np.mean([x > 0 for x in g])) if g else float("nan")
+    return (
+        "Table II: FOGL beats its base algorithm in most non-IID cells (% of cells)",
+        100.0 * float(np.mean([x > 0 for x in g])) if g else float("nan"),
+    )
 
 
 def gain_grows_with_r(v: Values) -> tuple[str, float]:
     low = _mean(_gains(v, 2, ("r=0.25",), bases=BASES[:3]))
     high = _mean(_gains(v, 2, ("r=1.0",), bases=BASES[:3]))
-    return "Table II: FOGL's gain grows with heterogeneity (gain at r = 1.0 minus gain at r = 0.25, points)", high - low
+    return (
+        "Table II: FOGL's gain grows with heterogeneity (gain at r = 1.0 minus gain at r = 0.25, "
+        "points)",
+        high - low,
+    )
 
 
 def max_gain_r1(v: Values) -> tuple[str, float]:
-    return "Table II: largest FOGL gain at r = 1.0 (points; paper: 13.22 for FOGL-Prox)", max(_gains(v, 2, ("r=1.0",), bases=BASES[:3]), default=float("nan"))
+    return "Table II: largest FOGL gain at r = 1.0 (points; paper: 13.22 for FOGL-Prox)", max(
+        _gains(v, 2, ("r=1.0",), bases=BASES[:3]), default=float("nan")
+    )
 
 
 def table3_mean_gain(v: Values) -> tuple[str, float]:
-    return "Table III: FOGL's mean gain over its base algorithm (points; paper: 4.7)", _mean(_gains(v, 3, COLUMNS))
+    return "Table III: FOGL's mean gain over its base algorithm (points; paper: 4.7)", _mean(
+        _gains(v, 3, COLUMNS)
+    )
 
 
 def kd_beats_average(v: Values) -> tuple[str, float]:
     kd = _mean(_get(v, 3, r, c) for r in ("FedDistill", "FedDfusion") for c in COLUMNS)
     avg = _mean(_get(v, 3, r, c) for r in ("FedAvg", "FedProx", "FedNova") for c in COLUMNS)
-    return "Table III: KD baselines beat average-based ones (mean difference, points; paper: 4.32)", kd - avg
+    return (
+        "Table III: KD baselines beat average-based ones (mean difference, points; paper: 4.32)",
+        kd - avg,
+    )
 
 
 def light_close_to_full(v: Values) -> tuple[str, float]:
-    diffs = [(_get(v, 3, f"FOGL-{s}", c) or np.nan) - (_get(v, 3, f"FOGL-{s}-l", c) or np.nan) for s, _ in BASES for c in COLUMNS]
-    return "Table III: FOGL-l is close to FOGL (mean drop of FOGL-l, points; paper: 0.90)", _mean(x for x in diffs if not np.isnan(x))
+    diffs = [
+        (_get(v, 3, f"FOGL-{s}", c) or np.nan) - (_get(v, 3, f"FOGL-{s}-l", c) or np.nan)
+        for s, _ in BASES
+        for c in COLUMNS
+    ]
+    return "Table III: FOGL-l is close to FOGL (mean drop of FOGL-l, points; paper: 0.90)", _mean(
+        x for x in diffs if not np.isnan(x)
+    )
 
 
 def kd_hurt_by_jacquard(v: Values) -> tuple[str, float]:
     rows = ("FedDistill", "FedDfusion")
-    drop = _mean(_get(v, 3, r, c) for r in rows for c in COLUMNS) - _mean(_get(v, 4, r, c) for r in rows for c in COLUMNS)
-    return "Table IV vs III: the Jacquard set on the server lowers the KD baselines (mean drop, points)", drop
+    drop = _mean(_get(v, 3, r, c) for r in rows for c in COLUMNS) - _mean(
+        _get(v, 4, r, c) for r in rows for c in COLUMNS
+    )
+    return (
+        "Table IV vs III: the Jacquard set on the server lowers the KD baselines (mean drop, "
+        "points)",
+        drop,
+    )
 
 
 def average_fogl_beats_kd_fogl_jacquard(v: Values) -> tuple[str, float]:
     avg = _mean(_get(v, 4, f"FOGL-{s}", c) for s in ("Avg", "Prox", "Nova") for c in COLUMNS)
     kd = _mean(_get(v, 4, f"FOGL-{s}", c) for s in ("Distill", "Dfusion") for c in COLUMNS)
-    return "Table IV: average-based FOGL beats KD-based FOGL with Jacquard on the server (points; paper: 8.2)", avg - kd
+    return (
+        "Table IV: average-based FOGL beats KD-based FOGL with Jacquard on the server (points; "
+        "paper: 8.2)",
+        avg - kd,
+    )
 
 
 def cornell_pretraining_best(v: Values) -> tuple[str, float]:
     rows = ("FedAvg", "FedNova", "FOGL-Avg", "FOGL-Nova")
     cornell = _mean(_get(v, 5, r, f"cornell/{c}") for r in rows for c in ("IID", "r=1.0"))
     scratch = _mean(_get(v, 5, r, f"scratch/{c}") for r in rows for c in ("IID", "r=1.0"))
-    return "Table V: Cornell pretraining beats training from scratch (mean gain, points)", cornell - scratch
+    return (
+        "Table V: Cornell pretraining beats training from scratch (mean gain, points)",
+        cornell - scratch,
+    )
 
 
 def jacquard_pretraining_worse(v: Values) -> tuple[str, float]:
-    rows = [r for r in ("FedAvg", "FedNova", "FedDfusion", "FOGL-Avg-l", "FOGL-Nova-l", "FOGL-Dfusion-l", "FOGL-Avg", "FOGL-Nova", "FOGL-Dfusion")]
+    rows = [
+        r
+        for r in (
+            "FedAvg",
+            "FedNova",
+            "FedDfusion",
+            "FOGL-Avg-l",
+            "FOGL-Nova-l",
+            "FOGL-Dfusion-l",
+            "FOGL-Avg",
+            "FOGL-Nova",
+            "FOGL-Dfusion",
+        )
+    ]
     cornell = _mean(_get(v, 5, r, f"cornell/{c}") for r in rows for c in ("IID", "r=1.0"))
     jacquard = _mean(_get(v, 5, r, f"jacquard/{c}") for r in rows for c in ("IID", "r=1.0"))
-    return "Table V: Jacquard pretraining is worse than Cornell pretraining (mean gap, points)", cornell - jacquard
+    return (
+        "Table V: Jacquard pretraining is worse than Cornell pretraining (mean gap, points)",
+        cornell - jacquard,
+    )
 
 
 def fogl_best_per_backbone(v: Values) -> tuple[str, float]:
     gaps = []
     for b in ("alexnet", "resnet50", "grconvnet"):
-        fogl = _mean(_get(v, 6, f"FOGL-{s}", f"{b}/{c}") for s in ("Avg", "Nova", "Dfusion") for c in ("IID", "r=1.0"))
-        base = _mean(_get(v, 6, r, f"{b}/{c}") for r in ("FedAvg", "FedNova", "FedDfusion") for c in ("IID", "r=1.0"))
+        fogl = _mean(
+            _get(v, 6, f"FOGL-{s}", f"{b}/{c}")
+            for s in ("Avg", "Nova", "Dfusion")
+            for c in ("IID", "r=1.0")
+        )
+        base = _mean(
+            _get(v, 6, r, f"{b}/{c}")
+            for r in ("FedAvg", "FedNova", "FedDfusion")
+            for c in ("IID", "r=1.0")
+        )
         gaps.append(fogl - base)
-    return "Table VI: FOGL beats the baselines on average for every backbone (smallest mean gain, points)", min(gaps)
+    return (
+        "Table VI: FOGL beats the baselines on average for every backbone (smallest mean gain, "
+        "points)",
+        min(gaps),
+    )
 
 
 CLAIMS: tuple[Callable[[Values], tuple[str, float]], ...] = (
@@ -132,5 +206,13 @@ def check_claims(paper: Values, ours: Values) -> list[dict]:
         text, p = claim(paper)
         _, o = claim(ours)
         holds = _HOLDS.get(claim, lambda x: x > 0)
-        out.append({"claim": text, "paper": p, "ours": o, "holds_in_paper": bool(holds(p)), "holds_in_ours": bool(holds(o)) if not np.isnan(o) else None})
+        out.append(
+            {
+                "claim": text,
+                "paper": p,
+                "ours": o,
+                "holds_in_paper": bool(holds(p)),
+                "holds_in_ours": bool(holds(o)) if not np.isnan(o) else None,
+            }
+        )
     return out

@@ -39,7 +39,13 @@ def learning_curves(curves: dict[str, Sequence[dict]], path: str | Path, title: 
     save_figure(fig, path)
 
 
-def cross_evaluation_heatmap(matrix: Sequence[Sequence[float]], labels: Sequence[int], names: Sequence[str], path: str | Path, title: str = "") -> None:
+def cross_evaluation_heatmap(
+    matrix: Sequence[Sequence[float]],
+    labels: Sequence[int],
+    names: Sequence[str],
+    path: str | Path,
+    title: str = "",
+) -> None:
     """``M`` (rows: whose model, columns: whose validation set) with robots ordered by cluster and
     cluster boundaries drawn; eliminated robots (label -1) last."""
     m = np.asarray(matrix, float)
@@ -63,14 +69,24 @@ def cross_evaluation_heatmap(matrix: Sequence[Sequence[float]], labels: Sequence
     save_figure(fig, path)
 
 
-def profile_heatmap(profile: Sequence[Sequence[float]], labels: Sequence[int], names: Sequence[str], path: str | Path, title: str = "") -> None:
+def profile_heatmap(
+    profile: Sequence[Sequence[float]],
+    labels: Sequence[int],
+    names: Sequence[str],
+    path: str | Path,
+    title: str = "",
+) -> None:
     """FOGL-l's clustering features: each robot's model accuracy (%) on the server set's chunks,
     robots ordered by cluster (eliminated last)."""
     p = np.asarray(profile, float)
     order = sorted(range(len(labels)), key=lambda k: (labels[k] < 0, labels[k], k))
     fig, ax = plt.subplots(figsize=(5, 6))
     im = ax.imshow(p[order], vmin=0, vmax=100, cmap="viridis", aspect="auto")
-    ax.set_yticks(range(len(order)), [f"{names[k]} ({'x' if labels[k] < 0 else labels[k]})" for k in order], fontsize=7)
+    ax.set_yticks(
+        range(len(order)),
+        [f"{names[k]} ({'x' if labels[k] < 0 else labels[k]})" for k in order],
+        fontsize=7,
+    )
     ax.set_xlabel("chunk of the server's auxiliary set")
     ax.set_ylabel("model of robot")
     fig.colorbar(im, ax=ax, label="grasp accuracy (%)")

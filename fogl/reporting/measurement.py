@@ -21,7 +21,8 @@ def machine() -> str:
     except (OSError, StopIteration):
         pass
     return (
-        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, torch {torch.__version__}, "
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, torch "
+        f"{torch.__version__}, "
         f"{torch.get_num_threads()} torch thread(s)"
     )
 

@@ -21,7 +21,14 @@ _HEADER = [
     "| ARI home/office | GB down / up | base GB down / up |",
     "|---|---|---|---|---|---|---|---|---|---|",
 ]
-CURVE_CELLS = ("oracle|IID", "fedavg|IID", "fedavg|r=1", "fogl-fedavg|r=1", "fednova|r=1", "fogl-fednova|r=1")
+CURVE_CELLS = (
+    "oracle|IID",
+    "fedavg|IID",
+    "fedavg|r=1",
+    "fogl-fedavg|r=1",
+    "fednova|r=1",
+    "fogl-fednova|r=1",
+)
 
 
 def fogl_summary(cells: dict[str, dict]) -> str:

@@ -14,14 +14,20 @@ PAPER_CSV = Path(__file__).with_name("paper_tables.csv")
 
 def load_paper() -> dict[tuple[int, str, str], float | None]:
     with PAPER_CSV.open() as f:
-        return {(int(r["table"]), r["algorithm"], r["column"]): None if r["value"] == "-" else float(r["value"]) for r in csv.DictReader(f)}
+        return {
+            (int(r["table"]), r["algorithm"], r["column"]): None
+            if r["value"] == "-"
+            else float(r["value"])
+            for r in csv.DictReader(f)
+        }
 
 
 # ----------------------------------------------------------------------------- rendering
 
 
 def table_values(table: Table, accuracy: dict[str, float]) -> list[list[float | None]]:
-    """Our accuracy (%) per row and column (``accuracy``: cell label -> final accuracy); None = "-"."""
+    """Our accuracy (%) per row and column (``accuracy``: cell label -> final accuracy); None =
+    "-"."""
     out = []
     for row in table.rows:
         values = []
@@ -38,7 +44,12 @@ def _fmt(v: float | None) -> str:
 
 def render_markdown(table: Table, values) -> str:
     head = "| Algorithm | " + " | ".join(c.name for c in table.columns) + " |"
-    lines = [f"**Table {_roman(table.number)}.** {table.title} (grasp accuracy, %)", "", head, "|" + "---|" * (len(table.columns) + 1)]
+    lines = [
+        f"**Table {_roman(table.number)}.** {table.title} (grasp accuracy, %)",
+        "",
+        head,
+        "|" + "---|" * (len(table.columns) + 1),
+    ]
     for row, vals in zip(table.rows, values):
         lines.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " |")
     return "\n".join(lines) + "\n"
@@ -52,20 +63,34 @@ def render_csv_rows(table: Table, values) -> list[list[str]]:
 
 def render_latex(table: Table, values) -> str:
     cols = "l" + "r" * len(table.columns)
-    body = "\n".join(f"{row} & " + " & ".join(_fmt(v) for v in vals) + r" \\" for row, vals in zip(table.rows, values))
-    header = " & ".join(["Algorithm", *[c.name.replace("r=", "$r=$") for c in table.columns]]) + r" \\"
+    body = "\n".join(
+        f"{row} & " + " & ".join(_fmt(v) for v in vals) + r" \\"
+        for row, vals in zip(table.rows, values)
+    )
+    header = (
+        " & ".join(["Algorithm", *[c.name.replace("r=", "$r=$") for c in table.columns]]) + r" \\"
+    )
     return (
         "\\begin{table}[t]\n\\centering\n"
         f"\\caption{{{table.title} (grasp accuracy, \\%)}}\n"
-        f"\\begin{{tabular}}{{{cols}}}\n\\hline\n{header}\n\\hline\n{body}\n\\hline\n\\end{{tabular}}\n\\end{{table}}\n"
+        f"\\begin{{tabular}}{{{cols}}}\n\\hline\n{header}\n\\hline\n{body}\n"
+        "\\hline\n\\end{tabular}\n\\end{table}\n"
     )
 
 
 def render_side_by_side(table: Table, values, paper) -> str:
     head = "| Algorithm | " + " | ".join(f"{c.name} ours / paper" for c in table.columns) + " |"
-    lines = [f"### Table {_roman(table.number)}: {table.title}", "", head, "|" + "---|" * (len(table.columns) + 1)]
+    lines = [
+        f"### Table {_roman(table.number)}: {table.title}",
+        "",
+        head,
+        "|" + "---|" * (len(table.columns) + 1),
+    ]
     for row, vals in zip(table.rows, values):
-        cells = [f"{_fmt(v)} / {_fmt(paper.get((table.number, row, c.name)))}" for c, v in zip(table.columns, vals)]
+        cells = [
+            f"{_fmt(v)} / {_fmt(paper.get((table.number, row, c.name)))}"
+            for c, v in zip(table.columns, vals)
+        ]
         lines.append(f"| {row} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

@@ -29,7 +29,9 @@ def blob(x, y, size=S):
 
 def centroid(img):
     w = img[0, 0].clamp(min=0)
-    ys, xs = torch.meshgrid(torch.arange(img.shape[-2]).float(), torch.arange(img.shape[-1]).float(), indexing="ij")
+    ys, xs = torch.meshgrid(
+        torch.arange(img.shape[-2]).float(), torch.arange(img.shape[-1]).float(), indexing="ij"
+    )
     return float((w * xs).sum() / w.sum()), float((w * ys).sum() / w.sum())
 
 
@@ -55,7 +57,9 @@ def test_image_and_rectangles_move_together():
 
 
 def test_augment_batch_is_seeded_and_consistent():
-    inputs = torch.cat([blob(16, 16), blob(12, 18), blob(20, 14), blob(16, 11)], dim=1).repeat(3, 1, 1, 1)
+    inputs = torch.cat([blob(16, 16), blob(12, 18), blob(20, 14), blob(16, 11)], dim=1).repeat(
+        3, 1, 1, 1
+    )
     rect = grasps_to_rectangles([16, 16, 0.3, 8, 4])
     rects = np.tile(rect, (3, 2, 1, 1)).astype(np.float32)
     rects[:, 1] = np.nan

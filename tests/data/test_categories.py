@@ -15,7 +15,8 @@ from fogl.errors import DataError
 
 # Images per object name in the real extended Cornell dataset (its z.txt; 885 images), as given in
 # the project's issue. Kept here, independent of the shipped map, so the test can fail.
-REAL_COUNTS = """Aluminum_Can 12, Apple 4, Bag_Clip 4, Banagrams_Game 4, Banana 12, Baseball 2, Baseball_Cap 16,
+REAL_COUNTS = """\
+Aluminum_Can 12, Apple 4, Bag_Clip 4, Banagrams_Game 4, Banana 12, Baseball 2, Baseball_Cap 16,
 Bell_Pepper 12, Bottle_Opener 4, Bowl 6, Box 20, Break_Fluid 4, Brush 4, Bug_Spray 8,
 Calculator 12, Camera 8, Can_Opener 8, Candle 16, Candy_Bar 24, Caribiner 1, Chalk 9,
 Computer_Mouse 12, Cork_Screw 4, Deck_of_Cards 8, Dental_Floss 4, Deodorant 12, Ear_of_Corn 4,
@@ -30,9 +31,28 @@ Squeegee 4, Stapler 8, Steering_Fluid 4, Straw_Hat 6, Sun_Glasses 28, Sunblock 1
 Tennis_Can 4, Thread 12, Thread_Spool 6, Tomato 4, Toothbrush 24, Toothpaste 16, Umbrella 12,
 Whiteout 4, Wire_Whisk 4"""
 PAPER_TABLE_I = {
-    "bottle": 71, "box": 28, "cooking": 35, "cup&bowl": 44, "fruits": 76, "shaver": 24, "snack": 27, "sponge": 16,
-    "toothbrush": 24, "toothpaste": 24, "can": 12, "home_others": 35, "cap": 22, "electronics": 86, "glasses": 36,
-    "scissors": 28, "lock": 17, "pen": 44, "shoes": 40, "tape": 31, "tools": 32, "office_others": 133,
+    "bottle": 71,
+    "box": 28,
+    "cooking": 35,
+    "cup&bowl": 44,
+    "fruits": 76,
+    "shaver": 24,
+    "snack": 27,
+    "sponge": 16,
+    "toothbrush": 24,
+    "toothpaste": 24,
+    "can": 12,
+    "home_others": 35,
+    "cap": 22,
+    "electronics": 86,
+    "glasses": 36,
+    "scissors": 28,
+    "lock": 17,
+    "pen": 44,
+    "shoes": 40,
+    "tape": 31,
+    "tools": 32,
+    "office_others": 133,
 }
 
 
@@ -74,7 +94,10 @@ def test_markdown_table_marks_mismatches():
 
 
 def test_unknown_object_name_is_named():
-    with pytest.raises(DataError, match=r"1 object name\(s\) missing from the category map: 'Teapot' \(image 0101\)"):
+    with pytest.raises(
+        DataError,
+        match=r"1 object name\(s\) missing from the category map: 'Teapot' \(image 0101\)",
+    ):
         recategorise({100: "Mug", 101: "Teapot"}, load_category_map())
 
 

@@ -32,14 +32,23 @@ def test_nan_rectangles_are_skipped(fixtures):
 
 @pytest.fixture
 def cornell_root(tmp_path, fixtures):
-    """A Cornell-layout folder: the two real fixture images, small hand-written rectangle files, z.txt."""
+    """A Cornell-layout folder: the two real fixture images, small hand-written rectangle files,
+    z.txt."""
     folder = tmp_path / "cornell" / "01"
     folder.mkdir(parents=True)
     for f in (fixtures / "cornell" / "01").iterdir():
         shutil.copy(f, folder / f.name)
-    write_rectangles(folder / "pcd0100cpos.txt", np.array([[[300, 220], [300, 250], [340, 250], [340, 220]]], float))
-    write_rectangles(folder / "pcd0100cneg.txt", np.array([[[100, 100], [100, 120], [130, 120], [130, 100]]], float))
-    (folder / "pcd0101cpos.txt").write_text("310 230\n310 260\n350 260\n350 230\nNaN NaN\n1 2\n3 4\nNaN NaN\n")
+    write_rectangles(
+        folder / "pcd0100cpos.txt",
+        np.array([[[300, 220], [300, 250], [340, 250], [340, 220]]], float),
+    )
+    write_rectangles(
+        folder / "pcd0100cneg.txt",
+        np.array([[[100, 100], [100, 120], [130, 120], [130, 100]]], float),
+    )
+    (folder / "pcd0101cpos.txt").write_text(
+        "310 230\n310 260\n350 260\n350 230\nNaN NaN\n1 2\n3 4\nNaN NaN\n"
+    )
     (tmp_path / "cornell" / "z.txt").write_text("100 1 Mug 0\n100 1 Mug 0\n101 1 Mug 0\n")
     return tmp_path / "cornell"
 
@@ -56,7 +65,9 @@ def test_index_and_read_real_images(cornell_root, fixtures):
     sample = read_cornell_image(images[0])
     assert sample["rgb"].shape == (480, 640, 3) and sample["rgb"].dtype == np.uint8
     assert sample["depth"].shape == (480, 640) and sample["depth"].dtype == np.float32
-    np.testing.assert_array_equal(sample["depth"], read_depth_tiff(fixtures / "cornell" / "01" / "pcd0100d.tiff"))
+    np.testing.assert_array_equal(
+        sample["depth"], read_depth_tiff(fixtures / "cornell" / "01" / "pcd0100d.tiff")
+    )
     assert sample["positives"].shape == (1, 4, 2) and sample["negatives"].shape == (1, 4, 2)
     assert len(read_cornell_image(images[1])["positives"]) == 1  # the NaN rectangle is skipped
     assert read_object_names(cornell_root) == {100: "Mug", 101: "Mug"}
@@ -77,14 +88,27 @@ def test_depth_from_point_cloud_when_tiff_is_absent(cornell_root, fixtures):
     d = depth.flat[idx].astype(np.float64) * 1000.0  # millimetres along a viewing ray
     direction = np.array([0.3, -0.2, 1.0]) / np.linalg.norm([0.3, -0.2, 1.0])
     pts = d[:, None] * direction
-    header = "# .PCD v.7 - Point Cloud Data file format\nVERSION .7\nFIELDS x y z rgb index\nSIZE 4 4 4 4 4\nTYPE F F F F U\nCOUNT 1 1 1 1 1\nWIDTH {n}\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {n}\nDATA ascii\n"
+    header = (
+        "# .PCD v.7 - Point Cloud Data file format\n"
+        "VERSION .7\n"
+        "FIELDS x y z rgb index\n"
+        "SIZE 4 4 4 4 4\n"
+        "TYPE F F F F U\n"
+        "COUNT 1 1 1 1 1\n"
+        "WIDTH {n}\n"
+        "HEIGHT 1\n"
+        "VIEWPOINT 0 0 0 1 0 0 0\n"
+        "POINTS {n}\n"
+        "DATA ascii\n"
+    )
     body = "\n".join(f"{x:.4f} {y:.4f} {z:.4f} 4.2108e+06 {i}" for (x, y, z), i in zip(pts, idx))
     (cornell_root / "01" / "pcd0101d.tiff").unlink()
     (cornell_root / "01" / "pcd0101.txt").write_text(header.format(n=len(idx)) + body + "\n")
     raw = depth_from_point_cloud(cornell_root / "01" / "pcd0101.txt", (480, 640))
     np.testing.assert_allclose(raw.flat[idx], depth.flat[idx], rtol=1e-5)
     assert (raw == 0).sum() == 480 * 640 - len(idx)
-    # through the loader: missing pixels are inpainted, so the image is complete and close to the tiff
+    # through the loader: missing pixels are inpainted, so the image is complete and close to
+    # the tiff
     sample = read_cornell_image(CornellImage(101, cornell_root / "01" / "pcd0101"))
     assert (sample["depth"] > 0).all()
     assert np.median(np.abs(sample["depth"] - depth)) < 0.01
@@ -94,7 +118,13 @@ class TestBadInput:
     def test_line_count_not_multiple_of_four(self, tmp_path):
         f = tmp_path / "pcd0100cpos.txt"
         f.write_text("1 2\n3 4\n5 6\n7 8\n9 10\n11 12\n")
-        with pytest.raises(DataError, match=r"pcd0100cpos.txt: 6 coordinate lines is not a multiple of 4; the rectangle starting at line 5"):
+        with pytest.raises(
+            DataError,
+            match=(
+                r"pcd0100cpos.txt: 6 coordinate lines is not a multiple of 4; "
+                r"the rectangle starting at line 5"
+            ),
+        ):
             read_rectangles(f)
 
     def test_malformed_line_is_named(self, tmp_path):
@@ -107,7 +137,9 @@ class TestBadInput:
         with pytest.raises(DataError, match="rectangle file not found"):
             read_rectangles(tmp_path / "nope.txt")
         (tiny_root / "01" / "pcd0100d.tiff").unlink()
-        with pytest.raises(DataError, match=r"pcd0100d.tiff: depth not found, and no point cloud pcd0100.txt"):
+        with pytest.raises(
+            DataError, match=r"pcd0100d.tiff: depth not found, and no point cloud pcd0100.txt"
+        ):
             read_cornell_image(index_cornell(tiny_root)[0])
 
     def test_corrupt_image(self, tiny_root):

@@ -27,10 +27,19 @@ def partition(r, seed=0, n_robots=20, categories=CATEGORIES):
 
 
 def all_assigned(p):
-    return p["test"] + p["auxiliary"] + p["unused"] + [i for robot in p["robots"] for i in robot["train"] + robot["validation"]]
+    return (
+        p["test"]
+        + p["auxiliary"]
+        + p["unused"]
+        + [i for robot in p["robots"] for i in robot["train"] + robot["validation"]]
+    )
 
 
-@given(st.sampled_from([0.0, 0.25, 0.5, 0.75, 1.0]) | st.floats(0, 1), st.integers(0, 2**16), st.integers(2, 20))
+@given(
+    st.sampled_from([0.0, 0.25, 0.5, 0.75, 1.0]) | st.floats(0, 1),
+    st.integers(0, 2**16),
+    st.integers(2, 20),
+)
 @settings(max_examples=40, deadline=None)
 def test_every_image_assigned_exactly_once(r, seed, n_robots):
     p = partition(r, seed, n_robots)
@@ -43,7 +52,9 @@ def test_every_image_assigned_exactly_once(r, seed, n_robots):
 def test_r1_each_robot_holds_only_its_category(seed):
     p = partition(1.0, seed)
     for robot in p["robots"]:
-        assert {CATEGORIES[i] for i in robot["train"] + robot["validation"]} == {robot["dominant_category"]}
+        assert {CATEGORIES[i] for i in robot["train"] + robot["validation"]} == {
+            robot["dominant_category"]
+        }
 
 
 def test_r0_histograms_match_the_pool():
@@ -54,7 +65,9 @@ def test_r0_histograms_match_the_pool():
     hist = np.zeros((len(seeds), n, len(ROBOT_CATEGORIES)))
     for s_i, seed in enumerate(seeds):
         p = partition(0.0, seed)
-        pool = Counter(CATEGORIES[i] for robot in p["robots"] for i in robot["train"] + robot["validation"])
+        pool = Counter(
+            CATEGORIES[i] for robot in p["robots"] for i in robot["train"] + robot["validation"]
+        )
         for k, robot in enumerate(p["robots"]):
             c = Counter(CATEGORIES[i] for i in robot["train"] + robot["validation"])
             hist[s_i, k] = [c.get(cat, 0) for cat in ROBOT_CATEGORIES]
@@ -79,9 +92,14 @@ def test_validation_is_ten_percent_per_robot(r):
 @pytest.mark.parametrize("r", [0.25, 0.5, 0.75])
 def test_dominant_share_follows_r(r):
     p = partition(r)
-    pool = Counter(CATEGORIES[i] for robot in p["robots"] for i in robot["train"] + robot["validation"])
+    pool = Counter(
+        CATEGORIES[i] for robot in p["robots"] for i in robot["train"] + robot["validation"]
+    )
     for robot in p["robots"]:
-        own = sum(CATEGORIES[i] == robot["dominant_category"] for i in robot["train"] + robot["validation"])
+        own = sum(
+            CATEGORIES[i] == robot["dominant_category"]
+            for i in robot["train"] + robot["validation"]
+        )
         assert own >= round_half_up(r * pool[robot["dominant_category"]])
 
 
@@ -116,7 +134,9 @@ class TestBadParams:
             partition(1.5)
 
     def test_more_robots_than_categories(self):
-        with pytest.raises(ConfigError, match="partition.n_robots = 21 is more robots than the 20 categories"):
+        with pytest.raises(
+            ConfigError, match="partition.n_robots = 21 is more robots than the 20 categories"
+        ):
             partition(0.5, n_robots=21)
 
     def test_robot_without_enough_images(self):

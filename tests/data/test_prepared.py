@@ -25,7 +25,9 @@ def test_prepare_image_maps_rectangles_with_the_pixels():
     assert small_rgb.shape == (3, 32, 32) and small_depth.shape == (1, 32, 32)
     g = rectangles_to_grasps(small_rects[0])
     # the crop is [200, 440) x [120, 360); scale 32/240
-    np.testing.assert_allclose(g[[0, 1, 3, 4]], [15.5, 15.5, 64 * 32 / 240, 32 * 32 / 240], atol=1e-6)
+    np.testing.assert_allclose(
+        g[[0, 1, 3, 4]], [15.5, 15.5, 64 * 32 / 240, 32 * 32 / 240], atol=1e-6
+    )
     red = small_rgb[0].astype(int) - small_rgb[1]
     ys, xs = np.nonzero(red > 100)
     assert abs(xs.mean() - g[0]) < 0.6 and abs(ys.mean() - g[1]) < 0.6
@@ -37,7 +39,10 @@ def test_write_load_round_trip_is_byte_stable(tmp_path):
     rgb = [rng.integers(0, 255, (3, 8, 8), dtype=np.uint8) for _ in range(3)]
     depth = [rng.normal(size=(1, 8, 8)).astype(np.float32) for _ in range(3)]
     rects = [grasps_to_rectangles(rng.uniform(1, 6, (k, 5))).astype(np.float32) for k in (1, 3, 2)]
-    index = [{"image_id": i, "object_name": "Mug", "category": "cup&bowl", "large_category": "home"} for i in range(3)]
+    index = [
+        {"image_id": i, "object_name": "Mug", "category": "cup&bowl", "large_category": "home"}
+        for i in range(3)
+    ]
     for out in ("a", "b"):
         write_prepared(tmp_path / out, rgb, depth, rects, index, {"size_px": 8})
     for f in ("rgb.npy", "depth.npy", "rectangles.npy", "index.csv", "meta.json"):

@@ -11,7 +11,10 @@ from ..tiny import train_config
 
 
 def states(values):
-    return [{"w": torch.tensor(v, dtype=torch.float32), "n": torch.tensor(3, dtype=torch.int64)} for v in values]
+    return [
+        {"w": torch.tensor(v, dtype=torch.float32), "n": torch.tensor(3, dtype=torch.int64)}
+        for v in values
+    ]
 
 
 def test_weighted_average_known_answer():
@@ -22,7 +25,13 @@ def test_weighted_average_known_answer():
 
 def test_weighted_average_equals_plain_loop():
     rng = np.random.default_rng(0)
-    ss = [{"a": torch.tensor(rng.normal(size=(3, 2)), dtype=torch.float32), "b": torch.tensor(rng.normal(size=4), dtype=torch.float32)} for _ in range(5)]
+    ss = [
+        {
+            "a": torch.tensor(rng.normal(size=(3, 2)), dtype=torch.float32),
+            "b": torch.tensor(rng.normal(size=4), dtype=torch.float32),
+        }
+        for _ in range(5)
+    ]
     w = rng.integers(1, 30, 5)
     out = weighted_average(ss, w)
     for key in ("a", "b"):
@@ -31,15 +40,27 @@ def test_weighted_average_equals_plain_loop():
 
 
 def test_average_of_identical_models_is_that_model():
-    s = {"w": torch.randn(7), "bn.running_var": torch.rand(3), "bn.num_batches_tracked": torch.tensor(12)}
+    s = {
+        "w": torch.randn(7),
+        "bn.running_var": torch.rand(3),
+        "bn.num_batches_tracked": torch.tensor(12),
+    }
     out = weighted_average([s, s, s], [5, 1, 9])
     for k in s:
         assert torch.equal(out[k], s[k])
 
 
 def test_batchnorm_buffers_are_weighted_means():
-    a = {"bn.running_mean": torch.tensor([0.0, 1.0]), "bn.running_var": torch.tensor([1.0, 1.0]), "bn.num_batches_tracked": torch.tensor(4)}
-    b = {"bn.running_mean": torch.tensor([4.0, 5.0]), "bn.running_var": torch.tensor([3.0, 5.0]), "bn.num_batches_tracked": torch.tensor(8)}
+    a = {
+        "bn.running_mean": torch.tensor([0.0, 1.0]),
+        "bn.running_var": torch.tensor([1.0, 1.0]),
+        "bn.num_batches_tracked": torch.tensor(4),
+    }
+    b = {
+        "bn.running_mean": torch.tensor([4.0, 5.0]),
+        "bn.running_var": torch.tensor([3.0, 5.0]),
+        "bn.num_batches_tracked": torch.tensor(8),
+    }
     out = weighted_average([a, b], [3, 1])
     assert torch.allclose(out["bn.running_mean"], torch.tensor([1.0, 2.0]))
     assert torch.allclose(out["bn.running_var"], torch.tensor([1.5, 2.0]))
@@ -50,14 +71,25 @@ def test_fednova_known_answer():
     # w_g = 0; client updates 1 and 4 with a = 1 and 4, weights 1:1.
     # tau_eff = 2.5; direction = 0.5 * (-1/1) + 0.5 * (-4/4) = -1; w = 0 + 2.5 = 2.5
     g = {"w": torch.tensor([0.0])}
-    out = normalized_average(g, [{"w": torch.tensor([1.0])}, {"w": torch.tensor([4.0])}], [1, 1], [1.0, 4.0], {"w"})
+    out = normalized_average(
+        g, [{"w": torch.tensor([1.0])}, {"w": torch.tensor([4.0])}], [1, 1], [1.0, 4.0], {"w"}
+    )
     assert torch.allclose(out["w"], torch.tensor([2.5]))
 
 
 def test_fednova_with_equal_steps_is_fedavg():
     rng = np.random.default_rng(1)
-    g = {"w": torch.tensor(rng.normal(size=5), dtype=torch.float32), "bn.running_mean": torch.zeros(5)}
-    ss = [{"w": torch.tensor(rng.normal(size=5), dtype=torch.float32), "bn.running_mean": torch.tensor(rng.normal(size=5), dtype=torch.float32)} for _ in range(4)]
+    g = {
+        "w": torch.tensor(rng.normal(size=5), dtype=torch.float32),
+        "bn.running_mean": torch.zeros(5),
+    }
+    ss = [
+        {
+            "w": torch.tensor(rng.normal(size=5), dtype=torch.float32),
+            "bn.running_mean": torch.tensor(rng.normal(size=5), dtype=torch.float32),
+        }
+        for _ in range(4)
+    ]
     w = [3, 5, 2, 7]
     nova = normalized_average(g, ss, w, [6.0] * 4, {"w"})
     avg = weighted_average(ss, w)
@@ -66,10 +98,28 @@ def test_fednova_with_equal_steps_is_fedavg():
 
 
 def test_fednova_normalizer_known_values():
-    cfg = train_config(epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.5, weight_decay=0.0)
+    cfg = train_config(
+        epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.5, weight_decay=0.0
+    )
     assert fednova_normalizer(3, cfg) == pytest.approx(1 + 1.5 + 1.75)
-    assert fednova_normalizer(3, train_config(epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.0, weight_decay=0.0)) == 3.0
-    assert fednova_normalizer(3, train_config(epochs=1, batch_size=1, optimizer="adam", lr=0.1, momentum=0.9, weight_decay=0.0)) == 3.0
+    assert (
+        fednova_normalizer(
+            3,
+            train_config(
+                epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.0, weight_decay=0.0
+            ),
+        )
+        == 3.0
+    )
+    assert (
+        fednova_normalizer(
+            3,
+            train_config(
+                epochs=1, batch_size=1, optimizer="adam", lr=0.1, momentum=0.9, weight_decay=0.0
+            ),
+        )
+        == 3.0
+    )
 
 
 def test_fednova_normalizer_matches_torch_momentum_sgd():
@@ -80,7 +130,12 @@ def test_fednova_normalizer_matches_torch_momentum_sgd():
         opt.zero_grad()
         w.grad = torch.tensor([1.0])
         opt.step()
-    a = fednova_normalizer(7, train_config(epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.9, weight_decay=0.0))
+    a = fednova_normalizer(
+        7,
+        train_config(
+            epochs=1, batch_size=1, optimizer="sgd", lr=0.1, momentum=0.9, weight_decay=0.0
+        ),
+    )
     assert float(-w.detach()) == pytest.approx(0.1 * 1.0 * a)
 
 
@@ -98,4 +153,6 @@ def test_batches_cover_every_item_with_equal_sizes():
         assert set(flat) == set(range(n))
         assert len(out) == max(1, -(-n // 4))
         assert {len(b) for b in out} == {min(n, 4)}
-        assert len(flat) - n == (len(out) * 4 - n if n > 4 else 0)  # the repeats complete the last batch
+        assert len(flat) - n == (
+            len(out) * 4 - n if n > 4 else 0
+        )  # the repeats complete the last batch

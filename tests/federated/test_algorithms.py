@@ -44,7 +44,14 @@ def test_fedprox_gradient_is_mu_times_the_distance():
     # With lr -> the update is linear in the gradient; compare two runs whose only difference is mu.
     from dataclasses import replace
 
-    cfg = replace(robot.cfg, optimizer="sgd", momentum=0.0, epochs=1, batch_size=len(robot.train_data), augment=replace(robot.cfg.augment, rotation_deg=0, zoom_min=1, zoom_max=1, shift_px=0))
+    cfg = replace(
+        robot.cfg,
+        optimizer="sgd",
+        momentum=0.0,
+        epochs=1,
+        batch_size=len(robot.train_data),
+        augment=replace(robot.cfg.augment, rotation_deg=0, zoom_min=1, zoom_max=1, shift_px=0),
+    )
     a = local_train(env.model, s0, robot.train_data, cfg, np.random.default_rng(0), prox_mu=0.0)
     b = local_train(env.model, s0, robot.train_data, cfg, np.random.default_rng(0), prox_mu=5.0)
     # at the first step w == anchor, so the proximal gradient is zero: one step must agree
@@ -114,4 +121,6 @@ def test_oracle_and_ensemble_budgets():
     # an ensemble of one model is that model
     from fogl.federated.evaluation import accuracy, ensemble_accuracy
 
-    assert ensemble_accuracy(env.model, states[:1], env.test) == accuracy(env.model, states[0], env.test)
+    assert ensemble_accuracy(env.model, states[:1], env.test) == accuracy(
+        env.model, states[0], env.test
+    )

@@ -26,7 +26,10 @@ def batch_stat_outputs(env, state):
         return env.model(env.test.inputs)
 
 
-@pytest.mark.parametrize("optimizer, momentum, mu", [("sgd", 0.9, 0.0), ("sgd", 0.0, 0.0), ("adam", 0.0, 0.0), ("sgd", 0.9, 0.5)])
+@pytest.mark.parametrize(
+    "optimizer, momentum, mu",
+    [("sgd", 0.9, 0.0), ("sgd", 0.0, 0.0), ("adam", 0.0, 0.0), ("sgd", 0.9, 0.5)],
+)
 def test_cohort_matches_the_loop(optimizer, momentum, mu):
     env, s0 = tiny_env(optimizer=optimizer, momentum=momentum, epochs=2, r=1.0)
     assert can_train_together(env.model, env.robots, env.robots[0].cfg)
@@ -46,7 +49,9 @@ def test_cohort_matches_the_loop(optimizer, momentum, mu):
             # exact logic is pinned by the SGD cases; here the loss path agrees to 1e-4 (above)
             # and the outputs stay within a few learning-rate steps of each other.
             oa, ob = batch_stat_outputs(env, a.state), batch_stat_outputs(env, b.state)
-            assert torch.allclose(oa, ob, atol=a.n_steps * env.robots[0].cfg.lr), (oa - ob).abs().max()
+            assert torch.allclose(oa, ob, atol=a.n_steps * env.robots[0].cfg.lr), (
+                (oa - ob).abs().max()
+            )
 
 
 def test_rounds_agree_with_and_without_the_cohort():
@@ -54,7 +59,9 @@ def test_rounds_agree_with_and_without_the_cohort():
     a = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=False)
     b = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=True)
     compare(a.state, b.state, atol=1e-4)
-    assert [h.mean_loss for h in a.history] == pytest.approx([h.mean_loss for h in b.history], rel=1e-4)
+    assert [h.mean_loss for h in a.history] == pytest.approx(
+        [h.mean_loss for h in b.history], rel=1e-4
+    )
 
 
 def test_fallback_cases():

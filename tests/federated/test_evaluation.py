@@ -12,5 +12,7 @@ def test_stacked_evaluation_equals_one_model_at_a_time():
     for state, out in zip(states, stacked):
         assert torch.allclose(out, raw_outputs(env.model, state, env.test.inputs), atol=1e-5)
     mean = ensemble_outputs(env.model, states, env.test.inputs, [1, 2, 3, 4])
-    loop = sum(w * raw_outputs(env.model, s, env.test.inputs) for w, s in zip([0.1, 0.2, 0.3, 0.4], states))
+    loop = sum(
+        w * raw_outputs(env.model, s, env.test.inputs) for w, s in zip([0.1, 0.2, 0.3, 0.4], states)
+    )
     assert torch.allclose(mean, loop, atol=1e-5)

@@ -12,7 +12,9 @@ SIZE = 32
 
 def encode(grasps, size=SIZE):
     g = torch.tensor(np.asarray(grasps, dtype=np.float32))[None]
-    return encode_grasp_maps(g, torch.ones(g.shape[:2], dtype=torch.bool), size, size, width_scale=size)
+    return encode_grasp_maps(
+        g, torch.ones(g.shape[:2], dtype=torch.bool), size, size, width_scale=size
+    )
 
 
 def test_centre_third_known_pixels():
@@ -52,7 +54,9 @@ def test_batched_encoding_matches_loop():
     valid = rng.random((5, 3)) > 0.3
     batched = encode_grasp_maps(torch.tensor(g), torch.tensor(valid), SIZE, SIZE, SIZE)
     for i in range(5):
-        one = encode_grasp_maps(torch.tensor(g[i : i + 1]), torch.tensor(valid[i : i + 1]), SIZE, SIZE, SIZE)
+        one = encode_grasp_maps(
+            torch.tensor(g[i : i + 1]), torch.tensor(valid[i : i + 1]), SIZE, SIZE, SIZE
+        )
         assert torch.equal(batched[i : i + 1], one)
 
 
@@ -65,7 +69,9 @@ def test_batched_encoding_matches_loop():
 @settings(max_examples=150, deadline=None)
 def test_round_trip_decodes_the_encoded_rectangle(cx, cy, theta, opening):
     g = [cx, cy, theta, opening, opening / 2]
-    decoded, _ = decode_grasp_maps(encode([g]), 1, quality_sigma_px=1.0, width_scale=SIZE, jaw_ratio=0.5)
+    decoded, _ = decode_grasp_maps(
+        encode([g]), 1, quality_sigma_px=1.0, width_scale=SIZE, jaw_ratio=0.5
+    )
     pred = grasps_to_rectangles(decoded[0, 0])
     assert grasp_correct(pred, [grasps_to_rectangles(g)])
 
@@ -76,7 +82,9 @@ def test_decode_ranks_peaks_by_quality():
     maps[0, 0, 20, 25] = 1.0
     maps[0, 1] = 1.0
     maps[0, 3] = 0.25
-    grasps, scores = decode_grasp_maps(maps, 2, quality_sigma_px=0.0, width_scale=SIZE, jaw_ratio=0.5)
+    grasps, scores = decode_grasp_maps(
+        maps, 2, quality_sigma_px=0.0, width_scale=SIZE, jaw_ratio=0.5
+    )
     np.testing.assert_allclose(grasps[0, :, :2], [[25, 20], [5, 5]])
     assert scores[0, 0] > scores[0, 1]
     np.testing.assert_allclose(grasps[0, 0, 3:], [8, 4])

@@ -51,7 +51,9 @@ class TestIoU:
     def test_symmetric_shift_formula(self):
         # 4x1 boxes shifted by s along x: IoU = (4 - s) / (4 + s)
         for s in [0.0, 0.5, 1.0, 2.4, 3.9]:
-            assert rectangle_iou(box(0, 0, 4, 1), box(s, 0, 4 + s, 1)) == pytest.approx((4 - s) / (4 + s))
+            assert rectangle_iou(box(0, 0, 4, 1), box(s, 0, 4 + s, 1)) == pytest.approx(
+                (4 - s) / (4 + s)
+            )
 
     def test_degenerate_rectangle_has_zero_iou(self):
         flat = np.array([[0, 0], [0, 0], [1, 0], [1, 0]], dtype=float)
@@ -71,7 +73,18 @@ class TestGraspCorrect:
         assert grasp_correct(box(2.3, 0, 6.3, 1), [gt])  # IoU 0.2698
         assert not grasp_correct(box(2.5, 0, 6.5, 1), [gt])  # IoU 0.2308
 
-    @pytest.mark.parametrize("theta_deg, expected", [(0, True), (29, True), (29.999, True), (30, False), (31, False), (-30, False), (-29.5, True)])
+    @pytest.mark.parametrize(
+        "theta_deg, expected",
+        [
+            (0, True),
+            (29, True),
+            (29.999, True),
+            (30, False),
+            (31, False),
+            (-30, False),
+            (-29.5, True),
+        ],
+    )
     def test_angle_threshold(self, theta_deg, expected):
         gt = grasp_rect(50, 50, 0, 40, 40)  # square, so IoU stays high under rotation
         pred = grasp_rect(50, 50, theta_deg, 40, 40)
@@ -80,7 +93,16 @@ class TestGraspCorrect:
 
     @pytest.mark.parametrize(
         "pred_deg, gt_deg, expected",
-        [(89, -89, True), (-89, 89, True), (80, -75, True), (80, -70, False), (75, -75, False), (90, -90, True), (10, 190, True), (0, 180, True)],
+        [
+            (89, -89, True),
+            (-89, 89, True),
+            (80, -75, True),
+            (80, -70, False),
+            (75, -75, False),
+            (90, -90, True),
+            (10, 190, True),
+            (0, 180, True),
+        ],
     )
     def test_angle_wraps_around_plus_minus_90(self, pred_deg, gt_deg, expected):
         gt = grasp_rect(50, 50, gt_deg, 40, 40)
@@ -107,9 +129,30 @@ class TestGraspCorrect:
         preds, gts = [], []
         for _ in range(60):
             c = rng.uniform(10, 22, 2)
-            gt = np.stack([grasps_to_rectangles([*(c + rng.normal(0, 1, 2)), rng.uniform(-np.pi / 2, np.pi / 2), rng.uniform(4, 10), 3]) for _ in range(rng.integers(1, 5))])
+            gt = np.stack(
+                [
+                    grasps_to_rectangles(
+                        [
+                            *(c + rng.normal(0, 1, 2)),
+                            rng.uniform(-np.pi / 2, np.pi / 2),
+                            rng.uniform(4, 10),
+                            3,
+                        ]
+                    )
+                    for _ in range(rng.integers(1, 5))
+                ]
+            )
             gts.append(gt)
-            preds.append(grasps_to_rectangles([*(c + rng.normal(0, 1.5, 2)), rng.uniform(-np.pi / 2, np.pi / 2), rng.uniform(4, 10), 3]))
+            preds.append(
+                grasps_to_rectangles(
+                    [
+                        *(c + rng.normal(0, 1.5, 2)),
+                        rng.uniform(-np.pi / 2, np.pi / 2),
+                        rng.uniform(4, 10),
+                        3,
+                    ]
+                )
+            )
         loop = [grasp_correct(p, list(g)) for p, g in zip(preds, gts)]
         assert 0 < sum(loop) < len(loop)  # the case mix exercises both outcomes
         assert correct_flags(np.stack(preds), gts).tolist() == loop

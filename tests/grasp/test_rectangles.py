@@ -69,12 +69,16 @@ def test_rotation_adds_to_theta():
 
 def test_scale_keeps_image_edges():
     m = scale_matrix(32 / 640)
-    np.testing.assert_allclose(apply_affine([[-0.5, -0.5], [639.5, 479.5]], m), [[-0.5, -0.5], [31.5, 23.5]])
+    np.testing.assert_allclose(
+        apply_affine([[-0.5, -0.5], [639.5, 479.5]], m), [[-0.5, -0.5], [31.5, 23.5]]
+    )
 
 
 def test_crop_resize_maps_window_to_output():
     m = crop_resize_matrix(100, 50, 200, 32)
-    np.testing.assert_allclose(apply_affine([[99.5, 49.5], [299.5, 249.5]], m), [[-0.5, -0.5], [31.5, 31.5]])
+    np.testing.assert_allclose(
+        apply_affine([[99.5, 49.5], [299.5, 249.5]], m), [[-0.5, -0.5], [31.5, 31.5]]
+    )
     g = rectangles_to_grasps(transform_rectangles(grasps_to_rectangles([200, 150, 0.2, 50, 25]), m))
     np.testing.assert_allclose(g[3:], [8, 4])
 

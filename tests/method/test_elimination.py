@@ -71,12 +71,18 @@ def test_mean_shift_separates_two_groups_and_a_huge_bandwidth_merges_them():
     labels = canonical_labels(mean_shift_labels(x, bandwidth=20.0, quantile=0.3, seed=0))
     assert labels == (0,) * 5 + (1,) * 4
     assert set(mean_shift_labels(x, bandwidth=1e6, quantile=0.3, seed=0)) == {0}
-    assert list(mean_shift_labels(np.ones((3, 2)), bandwidth=None, quantile=0.3, seed=0)) == [0, 0, 0]
+    assert list(mean_shift_labels(np.ones((3, 2)), bandwidth=None, quantile=0.3, seed=0)) == [
+        0,
+        0,
+        0,
+    ]
 
 
 def test_stopping_rule():
     rule = StabilityRule(gamma=3, max_rounds=10)
-    assert [rule.observe(labels) for labels in [(0, 1), (0, 0), (0, 0), (0, 1), (0, 1), (0, 1)]] == [False, False, False, False, False, True]
+    assert [
+        rule.observe(labels) for labels in [(0, 1), (0, 0), (0, 0), (0, 1), (0, 1), (0, 1)]
+    ] == [False, False, False, False, False, True]
     capped = StabilityRule(gamma=3, max_rounds=2)
     assert [capped.observe(labels) for labels in [(0, 1), (1, 0)]] == [False, True]
     once = StabilityRule(gamma=1, max_rounds=10)
@@ -87,6 +93,9 @@ def test_cluster_agreement_known_values():
     from fogl.method.fogl import cluster_agreement
 
     cats = ["bottle", "box", "cap", "pen"]  # home, home, office, office
-    assert cluster_agreement([[0, 1], [2, 3]], cats) == {"ari_category": 0.0, "ari_home_office": 1.0}
+    assert cluster_agreement([[0, 1], [2, 3]], cats) == {
+        "ari_category": 0.0,
+        "ari_home_office": 1.0,
+    }
     perfect = cluster_agreement([[0], [1], [2], [3]], cats)
     assert perfect["ari_category"] == 1.0 and perfect["ari_home_office"] == 0.0

@@ -16,7 +16,9 @@ from ..tiny import fogl_config, tiny_env
 NEUTRAL = fogl_config(beta=1e9, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=5)
 
 
-@pytest.mark.parametrize("algorithm, scenario", [("fedavg", "none"), ("fednova", "none"), ("feddf", "cornell")])
+@pytest.mark.parametrize(
+    "algorithm, scenario", [("fedavg", "none"), ("fednova", "none"), ("feddf", "cornell")]
+)
 def test_no_elimination_and_one_cluster_is_the_base_algorithm(algorithm, scenario):
     env, s0 = tiny_env(scenario=scenario)
     base = run_rounds(make_strategy(algorithm), env, s0, Schedule(4))
@@ -56,7 +58,9 @@ def test_cross_evaluation_bytes():
 
 def test_fogl_light_sends_no_models_to_robots():
     env, s0 = tiny_env(scenario="cornell")
-    cfg = fogl_config(light=True, beta=10, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=3)
+    cfg = fogl_config(
+        light=True, beta=10, bandwidth=1e9, aux_margin=1e9, gamma=2, step1_max_rounds=3
+    )
     res = run_fogl(make_strategy("fedavg"), cfg, env, s0, Schedule(3))
     per_model = state_bytes(res.global_state)
     assert all(h.bytes_down == len(env.robots) * per_model for h in res.history)
@@ -74,7 +78,9 @@ def test_clusters_and_eliminations_partition_the_robots():
     cfg = fogl_config(beta=0.0, bandwidth=5.0, gamma=2, step1_max_rounds=3)
     res = run_fogl(make_strategy("fedavg"), cfg, env, s0, Schedule(4))
     members = sorted(r for c in res.clusters for r in c)
-    assert sorted(members + res.eliminated) == sorted(r.id for r in env.robots) or res.eliminated == sorted(r.id for r in env.robots)
+    assert sorted(members + res.eliminated) == sorted(
+        r.id for r in env.robots
+    ) or res.eliminated == sorted(r.id for r in env.robots)
     assert len(res.history) == 4 and res.history[-1].accuracy is not None
 
 

@@ -20,7 +20,9 @@ def test_grconvnet_published_layout():
     assert model.conv1.kernel_size == (9, 9) and model.conv1.in_channels == 4
     assert model.conv2.stride == (2, 2) and model.conv3.stride == (2, 2)
     assert len(model.res) == 5
-    assert [type(m).__name__ for m in (model.conv4, model.conv5, model.conv6)] == ["ConvTranspose2d"] * 3
+    assert [type(m).__name__ for m in (model.conv4, model.conv5, model.conv6)] == [
+        "ConvTranspose2d"
+    ] * 3
     assert model.heads.kernel_size == (2, 2) and model.heads.out_channels == 4
     assert model(torch.randn(1, 4, 224, 224)).shape == (1, 4, 224, 224)
 
@@ -34,12 +36,16 @@ def test_regressors_output_six_values(name):
     assert first.in_channels == 4
 
 
-RECTS = grasps_to_rectangles(np.array([[[14.0, 17.0, 0.4, 9.0, 4.5]], [[20.0, 10.0, -1.2, 7.0, 3.5]]]))
+RECTS = grasps_to_rectangles(
+    np.array([[[14.0, 17.0, 0.4, 9.0, 4.5]], [[20.0, 10.0, -1.2, 7.0, 3.5]]])
+)
 
 
 @pytest.mark.parametrize("name", ["grconvnet", "alexnet", "resnet50"])
 def test_decoding_the_targets_of_a_rectangle_gives_that_rectangle(name):
-    model = build_model(model_config(name, 32, channel_size=4, alexnet_hidden=64, quality_sigma_px=1.0))
+    model = build_model(
+        model_config(name, 32, channel_size=4, alexnet_hidden=64, quality_sigma_px=1.0)
+    )
     targets = model.targets(RECTS, np.random.default_rng(0))
     decoded = model.decode(targets)
     for pred, gt in zip(decoded, RECTS):
@@ -51,7 +57,9 @@ def test_decoding_the_targets_of_a_rectangle_gives_that_rectangle(name):
 def test_regressor_targets_pick_a_positive_at_random():
     model = build_model(model_config("resnet50", 32))
     two = np.concatenate([RECTS[0], RECTS[1]])[None]
-    picks = {tuple(model.targets(two, np.random.default_rng(s)).numpy().round(4)[0]) for s in range(20)}
+    picks = {
+        tuple(model.targets(two, np.random.default_rng(s)).numpy().round(4)[0]) for s in range(20)
+    }
     assert len(picks) == 2
 
 

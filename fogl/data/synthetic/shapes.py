@@ -223,8 +223,8 @@ class Recipe:
     """One kind of object: its random values, its parts in terms of them, where its grasps go.
 
     ``draws``: name -> value, drawn in this order (a value may use earlier ones, and the
-    instance's base colour ``v.base``). ``grasps``: ``(rng, values) -> [(cx, cy, theta, opening,
-    jaw)]``, drawn after the parts.
+    instance's base colour ``v.base``). ``grasps``:
+    ``(rng, values) -> [(cx, cy, theta, opening, jaw)]``, drawn after the parts.
     """
 
     draws: dict

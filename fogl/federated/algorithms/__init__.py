@@ -7,7 +7,13 @@ from .feddistill import FedDistill
 from .fednova import FedNova
 from .fedprox import FedProx
 
-ALGORITHMS = {"fedavg": FedAvg, "fedprox": FedProx, "fednova": FedNova, "feddistill": FedDistill, "feddf": FedDF}
+ALGORITHMS = {
+    "fedavg": FedAvg,
+    "fedprox": FedProx,
+    "fednova": FedNova,
+    "feddistill": FedDistill,
+    "feddf": FedDF,
+}
 # Algorithms that need data on the server.
 KNOWLEDGE_BASED = ("feddistill", "feddf")
 
@@ -18,4 +24,14 @@ def make_strategy(name: str, prox_mu: float = 0.0) -> Strategy:
     return FedProx(prox_mu) if name == "fedprox" else ALGORITHMS[name]()
 
 
-__all__ = ["ALGORITHMS", "KNOWLEDGE_BASED", "FedAvg", "FedDF", "FedDistill", "FedNova", "FedProx", "Strategy", "make_strategy"]
+__all__ = [
+    "ALGORITHMS",
+    "KNOWLEDGE_BASED",
+    "FedAvg",
+    "FedDF",
+    "FedDistill",
+    "FedNova",
+    "FedProx",
+    "Strategy",
+    "make_strategy",
+]

@@ -12,5 +12,7 @@ class Strategy:
     name = "strategy"
     prox_mu = 0.0
 
-    def aggregate(self, global_state: State, updates: Sequence[LocalUpdate], server, round_idx: int) -> State:
+    def aggregate(
+        self, global_state: State, updates: Sequence[LocalUpdate], server, round_idx: int
+    ) -> State:
         raise NotImplementedError

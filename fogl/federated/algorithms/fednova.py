@@ -5,7 +5,8 @@ from .base import Strategy
 
 
 class FedNova(Strategy):
-    """FedNova (Wang et al. 2020): normalised averaging ``w_g - tau_eff * sum_i p_i (w_g - w_i) / a_i``
+    """FedNova (Wang et al. 2020): normalised averaging
+    ``w_g - tau_eff * sum_i p_i (w_g - w_i) / a_i``
     with momentum-corrected ``a_i`` reported by each robot and ``tau_eff = sum_i p_i a_i``."""
 
     name = "fednova"
