@@ -57,7 +57,8 @@ def test_stage_times_come_from_the_running_stage_lines():
     )
     rc, total, stages = timed([sys.executable, "-c", script])
     assert rc == 0 and [name for name, _ in stages] == ["a", "b"]
-    assert stages[0][1] >= 0.3 and abs(sum(s for _, s in stages) - total) < 0.5
+    # stage times partition the time after the first stage line: never more than the total
+    assert stages[0][1] >= 0.3 and sum(s for _, s in stages) <= total
     text = report(["dvc", "repro"], rc, total, stages)
     assert "| `a` |" in text and "exit status 0" in text
 
