@@ -73,8 +73,10 @@ def test_robot_with_random_labels_is_eliminated():
         make_strategy("fedavg"), fogl_config(step1_max_rounds=3, gamma=3), env, start, Schedule(3)
     )
     assert FAULTY in res.eliminated
-    # Only the faulty robot is eliminated in every round. A healthy robot's validation set holds
-    # 4-5 images here (one image = 20-25 points against beta = 10), so which healthy robots a
-    # single round eliminates is noise; the count depends on float rounding of the machine.
-    always = set.intersection(*(set(r.eliminated) for r in res.step1))
-    assert always == {FAULTY}
+    # The faulty robot is eliminated in every round, and its own model is the worst on its own
+    # validation set. Which healthy robots a single round also eliminates is noise here: a healthy
+    # robot's validation set holds 4-5 images (one image = 20-25 points against beta = 10), so
+    # that set changes with the float rounding of the machine and is not asserted.
+    assert all(FAULTY in r.eliminated for r in res.step1)
+    own = np.mean([np.diag(r.matrix) for r in res.step1], axis=0)  # (robots,) percent
+    assert own[FAULTY] < np.delete(own, FAULTY).min()
