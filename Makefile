@@ -35,3 +35,4 @@ $(VENV_FLOWER)/.installed: pyproject.toml
 benchmarks: install $(VENV_FLOWER)/.installed
 	$(PY) benchmarks/run.py --flower-python $(VENV_FLOWER)/bin/python
 	$(PY) benchmarks/profile_cells.py
+	$(PY) benchmarks/roofline.py
