@@ -11,3 +11,13 @@ class ConfigError(FoglError):
 
 class DataError(FoglError):
     """An input file is missing, unreadable or malformed."""
+
+
+class Terminated(KeyboardInterrupt):
+    """The process was asked to stop (SIGTERM / SIGHUP); raised from the signal handler so that
+    every ``finally`` and atomic-output cleanup runs. An interruption, like Ctrl-C's
+    KeyboardInterrupt, not an error: ``except Exception`` does not catch it."""
+
+    def __init__(self, signum: int):
+        super().__init__(f"stopped by signal {signum}")
+        self.signum = signum

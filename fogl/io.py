@@ -1,4 +1,8 @@
-"""Atomic outputs: a stage either writes all of an output or leaves nothing behind."""
+"""Atomic outputs: a stage either writes all of an output or leaves nothing behind.
+
+An output is written to a hidden sibling ``.<name>.tmp-*`` and renamed onto ``<name>`` at the
+end; a sibling left by a process killed with SIGKILL (no cleanup can run then) is removed the
+next time the output is written."""
 
 from __future__ import annotations
 
@@ -9,6 +13,19 @@ import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+
+
+def _temp_prefix(path: Path) -> str:
+    return f".{path.name}.tmp-"
+
+
+def remove_stale_temps(path: str | os.PathLike) -> list[Path]:
+    """Remove the temporary siblings an earlier, killed write of ``path`` left behind."""
+    path = Path(path)
+    stale = sorted(path.parent.glob(_temp_prefix(path) + "*")) if path.parent.is_dir() else []
+    for p in stale:
+        shutil.rmtree(p, ignore_errors=True) if p.is_dir() else p.unlink(missing_ok=True)
+    return stale
 
 
 def _umask() -> int:
@@ -25,7 +42,8 @@ def atomic_dir(path: str | os.PathLike) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.", dir=path.parent))
+    remove_stale_temps(path)
+    tmp = Path(tempfile.mkdtemp(prefix=_temp_prefix(path), dir=path.parent))
     os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp makes 0700; give the usual permissions
     try:
         yield tmp
@@ -42,7 +60,8 @@ def atomic_file(path: str | os.PathLike, mode: str = "w") -> Iterator:
     """Open a temporary file that is renamed onto ``path`` only if the block succeeds."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    remove_stale_temps(path)
+    fd, tmp = tempfile.mkstemp(prefix=_temp_prefix(path), dir=path.parent)
     try:
         with os.fdopen(fd, mode) as f:
             yield f

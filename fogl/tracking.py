@@ -59,6 +59,20 @@ def init_store(
     return exp.experiment_id
 
 
+@contextlib.contextmanager
+def _mlflow_run(**kwargs):
+    """``mlflow.start_run`` whose run ends as KILLED when the process is interrupted (SIGINT,
+    SIGTERM: see fogl.cli) and as FAILED on an error, never left RUNNING."""
+    import mlflow
+
+    with mlflow.start_run(**kwargs) as run:
+        try:
+            yield run
+        except KeyboardInterrupt:
+            mlflow.end_run("KILLED")
+            raise
+
+
 def git_commit(root: Path | None = None) -> str:
     try:
         return subprocess.run(
@@ -136,7 +150,7 @@ def log_cell(
     exp_id = init_store()
     spec = result.spec
     tags = _tags(stage, {"cell": spec.label, **(extra_tags or {})})
-    with mlflow.start_run(experiment_id=exp_id, run_name=spec.label, tags=tags) as run:
+    with _mlflow_run(experiment_id=exp_id, run_name=spec.label, tags=tags) as run:
         rid = run.info.run_id
         params = {
             f"cell.{k}": v
@@ -204,7 +218,6 @@ def log_cell(
 
 
 def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatmap) -> None:
-    import mlflow
 
     fogl = result.fogl
     names = fogl["dominant_categories"]
@@ -221,9 +234,7 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
         )
         client.log_artifact(parent_id, str(tmp / "cross_evaluation.png"))
     child_tags = dict(tags)  # nested=True adds the parent link
-    with mlflow.start_run(
-        experiment_id=exp_id, run_name="step1", nested=True, tags=child_tags
-    ) as step1:
+    with _mlflow_run(experiment_id=exp_id, run_name="step1", nested=True, tags=child_tags) as step1:
         metrics = []
         for r, h in zip(fogl["step1"], result.history):
             step = r["round"] + 1
@@ -239,7 +250,7 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
         if (tmp / "cross_evaluation.png").exists():
             client.log_artifact(step1.info.run_id, str(tmp / "cross_evaluation.png"))
     for c, members in enumerate(fogl["clusters"]):
-        with mlflow.start_run(
+        with _mlflow_run(
             experiment_id=exp_id, run_name=f"step2-cluster{c}", nested=True, tags=child_tags
         ) as child:
             params = {

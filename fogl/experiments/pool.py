@@ -4,6 +4,7 @@ one summary line per cell, and each cell's final models saved beside its results
 from __future__ import annotations
 
 import multiprocessing as mp
+import signal
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -11,6 +12,7 @@ from pathlib import Path
 import torch
 from tqdm import tqdm
 
+from ..cli import die_with_parent
 from .run import Datasets, run_cell
 from .settings import Settings
 from .spec import CellResult, CellSpec, state_megabytes
@@ -36,6 +38,10 @@ _WORKER: dict = {}
 
 
 def _init(job: PoolJob) -> None:
+    # Ctrl-C reaches the whole process group: the parent stops the pool (SIGTERM to each
+    # worker); a worker whose parent is killed outright gets SIGTERM from the kernel.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    die_with_parent()
     _WORKER["job"] = job
     _WORKER["settings"] = job.settings()
     _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir)

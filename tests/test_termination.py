@@ -1,0 +1,129 @@
+"""A stage stops cleanly: SIGTERM / SIGINT unwind it (partial outputs removed, exit status
+128 + signal), pool workers die with their parent even when it is killed outright, stale
+temporaries of a SIGKILLed write are removed the next time, and an interrupted MLflow run ends
+as KILLED."""
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from fogl.io import atomic_dir
+
+ROOT = Path(__file__).resolve().parents[1]
+
+STAGE = textwrap.dedent(
+    """
+    import multiprocessing as mp, os, sys, time
+    from pathlib import Path
+    from fogl.cli import die_with_parent, run
+    from fogl.io import atomic_dir
+
+    def nap(_):
+        time.sleep(60)
+
+    def main():
+        with atomic_dir(Path(sys.argv[1]) / "out") as tmp:
+            (tmp / "part.txt").write_text("half")
+            with mp.get_context("spawn").Pool(2, initializer=die_with_parent) as pool:
+                pids = [w.pid for w in pool._pool]  # the worker processes
+                (Path(sys.argv[1]) / "workers").write_text(" ".join(map(str, pids)))
+                pool.map(nap, range(2))
+
+    if __name__ == "__main__":
+        run(main)
+    """
+)
+
+
+def _start(tmp_path: Path) -> tuple[subprocess.Popen, list[int]]:
+    script = tmp_path / "stage.py"
+    script.write_text(STAGE)
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "old.txt").write_text("previous output")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    proc = subprocess.Popen(
+        [sys.executable, str(script), str(tmp_path)], env=env, stderr=subprocess.PIPE, text=True
+    )
+    workers = tmp_path / "workers"
+    deadline = time.monotonic() + 60
+    while not workers.exists() or not workers.read_text():
+        assert proc.poll() is None, proc.stderr.read()
+        assert time.monotonic() < deadline, "the stage's pool did not start"
+        time.sleep(0.1)
+    return proc, [int(p) for p in workers.read_text().split()]
+
+
+def _gone(pids: list[int], timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        alive = [p for p in pids if Path(f"/proc/{p}").exists() and _state(p) != "Z"]
+        if not alive:
+            return True
+        time.sleep(0.1)
+    return False
+
+
+def _state(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return "Z"
+
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="needs /proc")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
+def test_signal_stops_the_stage_and_removes_partial_outputs(tmp_path, sig):
+    proc, workers = _start(tmp_path)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 128 + sig, err
+    assert "stopped by signal" in err and "Traceback" not in err
+    assert _gone(workers), "pool workers outlived the stage"
+    assert (tmp_path / "out" / "old.txt").read_text() == "previous output"
+    assert not list(tmp_path.glob(".out.*")), "partial output left behind"
+
+
+def test_workers_die_with_a_killed_parent(tmp_path):
+    proc, workers = _start(tmp_path)
+    proc.kill()  # SIGKILL: no handler runs in the stage itself
+    proc.communicate(timeout=30)
+    assert _gone(workers), "pool workers outlived their SIGKILLed parent"
+    # the SIGKILLed write left its temporary; the next write of the same output removes it
+    assert list(tmp_path.glob(".out.tmp-*"))
+    with atomic_dir(tmp_path / "out") as tmp:
+        (tmp / "new.txt").write_text("x")
+    assert not list(tmp_path.glob(".out.tmp-*"))
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["new.txt"]
+
+
+def test_interrupted_mlflow_run_ends_killed(tmp_path, monkeypatch):
+    import mlflow
+    from mlflow.tracking import MlflowClient
+
+    from fogl import tracking
+    from fogl.errors import Terminated
+
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'mlflow.db'}")
+    exp = tracking.init_store(root=tmp_path)
+    ids = []
+    with pytest.raises(Terminated):
+        with tracking._mlflow_run(experiment_id=exp, run_name="parent") as parent:
+            ids.append(parent.info.run_id)
+            with tracking._mlflow_run(experiment_id=exp, run_name="child", nested=True) as child:
+                ids.append(child.info.run_id)
+                raise Terminated(signal.SIGTERM)
+    with pytest.raises(ValueError):
+        with tracking._mlflow_run(experiment_id=exp, run_name="broken") as broken:
+            ids.append(broken.info.run_id)
+            raise ValueError("an error, not an interruption")
+    client = MlflowClient()
+    assert [client.get_run(i).info.status for i in ids] == ["KILLED", "KILLED", "FAILED"]
+    assert mlflow.active_run() is None
