@@ -242,15 +242,21 @@ def cell_rates(settings: Settings, data: Datasets, quick: bool) -> list[dict]:
 
 
 def seed_compute() -> dict | None:
-    """Seconds the cells of the last `dvc repro` took (their cells.json), summed per backbone
-    family (GR-ConvNet, the regressors); None if absent."""
-    files = sorted((ROOT / "results" / "cells").glob("*/cells.json"))
-    if not files:
+    """Seconds the cells of the last `dvc repro` took (results/timing/<table>.json, or the
+    cells.json of a run that kept them there), summed per backbone family (GR-ConvNet, the
+    regressors); None if absent."""
+    seconds = {}
+    for f in sorted((ROOT / "results" / "cells").glob("*/cells.json")):
+        seconds |= {
+            c["cell"]: c["seconds"] for c in json.loads(f.read_text())["cells"] if "seconds" in c
+        }
+    for f in sorted((ROOT / "results" / "timing").glob("*.json")):
+        seconds |= json.loads(f.read_text())
+    if not seconds:
         return None
     out = {"grconvnet": 0.0, "regressors": 0.0}
-    for f in files:
-        for c in json.loads(f.read_text())["cells"]:
-            out["grconvnet" if c["backbone"] == "grconvnet" else "regressors"] += c["seconds"]
+    for cell, s in seconds.items():
+        out["grconvnet" if "|grconvnet|" in cell else "regressors"] += s
     return out
 
 
@@ -276,7 +282,7 @@ def seed_lines(seconds: dict, cells: list[dict], ceiling: float) -> list[str]:
         "",
         "## One seed",
         "",
-        f"The cells of the last `dvc repro` (results/cells/*/cells.json) took "
+        f"The cells of the last `dvc repro` (their wall times in results/) took "
         f"{seconds['grconvnet']:.0f} s (GR-ConvNet) + {seconds['regressors']:.0f} s (AlexNet, "
         f"ResNet-50) of compute. At the achieved rates of the measured cells of the same family "
         f"above, that is {lo / 1e12:.0f}-{hi / 1e12:.0f} TFLOP. At the convolution ceiling on "

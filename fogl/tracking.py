@@ -167,7 +167,7 @@ def log_cell(
                 ("bytes_down", h["bytes_down"], step),
                 ("bytes_up", h["bytes_up"], step),
             ]
-        summary = result.summary()
+        summary = result.summary() | {"seconds": round(result.seconds, 1)}
         for key in (
             "accuracy",
             "seconds",

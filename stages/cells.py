@@ -3,7 +3,9 @@ fogl.experiments.paper.sweep_groups) in a process pool (compute.workers processe
 thread each), each logged to MLflow.
 
 Reads: seed, partition, prepare.size_px, model, train, regressors, fedprox, distill, server, fogl,
-pretrain, compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/
+pretrain, compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/,
+and each cell's wall time to results/timing/<table>.json (not a DVC output: the same params give
+the same bytes in the outputs)
 """
 
 import sys
@@ -18,6 +20,7 @@ from fogl.experiments.settings import Settings
 from fogl.io import atomic_dir, write_json
 
 CORNELL, JACQUARD = Path("data/prepared/cornell"), Path("data/prepared/jacquard")
+TIMING = Path("results/timing")
 
 
 def read_params(p: Params) -> dict:
@@ -63,6 +66,7 @@ def main() -> None:
             for r in results
         ]
         write_json(out / "cells.json", {"group": group, "cells": records})
+    write_json(TIMING / f"{group}.json", {r.spec.label: round(r.seconds, 1) for r in results})
     total = sum(r.seconds for r in results)
     accuracies = ", ".join(
         f"{r.spec.method}{'/' + r.spec.variant if r.spec.variant != 'none' else ''} "

@@ -51,6 +51,12 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         assert (
             "| Algorithm |" in (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
         )
+    # the DVC outputs hold no wall times (same params, same bytes); those go beside them
+    for table in ("table2", "table3"):
+        records = json.loads((repo / "results" / "cells" / table / "cells.json").read_text())
+        assert records["cells"] and all("seconds" not in c for c in records["cells"])
+        timing = json.loads((repo / "results" / "timing" / f"{table}.json").read_text())
+        assert set(timing) == {c["cell"] for c in records["cells"]}
     side = (repo / "reports" / "tables" / "paper_vs_ours.md").read_text()
     assert "The paper's claims, checked" in side and "92.16" in side
     assert "| fogl-fedavg r=1 |" in (repo / "reports" / "tables" / "fogl_summary.md").read_text()

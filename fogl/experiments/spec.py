@@ -76,11 +76,12 @@ class CellResult:
         return cls(spec, float(accuracy), history, seconds, down, up, fogl, list(states))
 
     def summary(self) -> dict:
+        """The cell's outcome: a pure function of its spec, settings, data and code (the wall
+        time, which is not, is :attr:`seconds` only)."""
         out = {
             "cell": self.spec.label,
             **asdict(self.spec),
             "accuracy": round(self.accuracy, 2),
-            "seconds": round(self.seconds, 1),
             "bytes_down": self.bytes_down,
             "bytes_up": self.bytes_up,
         }
