@@ -299,6 +299,7 @@ stages:
         - fogl/data/prepared.py
         - fogl/errors.py
         - fogl/experiments/__init__.py
+        - fogl/experiments/cache.py
         - fogl/experiments/paper.py
         - fogl/experiments/pool.py
         - fogl/experiments/run.py

@@ -139,7 +139,11 @@ def log_cell(
     ensemble_model=None,
     extra_tags: dict | None = None,
 ) -> str:
-    """Log one finished cell (a :class:`fogl.experiments.CellResult`); returns the run id."""
+    """Log one finished cell (a :class:`fogl.experiments.CellResult`); returns the run id.
+
+    With a ``cell_digest`` in ``extra_tags`` (the cell cache's key: spec, settings, data, code)
+    a cell is logged once: a finished run with the same digest is kept and nothing is logged;
+    earlier attempts that did not finish (KILLED, FAILED, RUNNING) are deleted first."""
     _quiet()
     import mlflow
     from mlflow.tracking import MlflowClient
@@ -150,6 +154,10 @@ def log_cell(
     exp_id = init_store()
     spec = result.spec
     tags = _tags(stage, {"cell": spec.label, **(extra_tags or {})})
+    if "cell_digest" in tags:
+        finished = _replace_attempts(client, exp_id, tags["cell_digest"])
+        if finished is not None:
+            return finished
     with _mlflow_run(experiment_id=exp_id, run_name=spec.label, tags=tags) as run:
         rid = run.info.run_id
         params = {
@@ -215,6 +223,23 @@ def log_cell(
             if result.fogl:
                 _log_fogl_children(client, exp_id, rid, result, tags, tmp, cross_evaluation_heatmap)
     return rid
+
+
+def _replace_attempts(client, exp_id: str, digest: str) -> str | None:
+    """The id of a finished run of this cell digest, if any; otherwise delete every earlier
+    attempt (and its nested runs) and return None."""
+    attempts = client.search_runs([exp_id], filter_string=f"tags.cell_digest = '{digest}'")
+    finished = [r for r in attempts if r.info.status == "FINISHED"]
+    if finished:
+        return finished[0].info.run_id
+    for run in attempts:
+        children = client.search_runs(
+            [exp_id], filter_string=f"tags.mlflow.parentRunId = '{run.info.run_id}'"
+        )
+        for child in children:
+            client.delete_run(child.info.run_id)
+        client.delete_run(run.info.run_id)
+    return None
 
 
 def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatmap) -> None:

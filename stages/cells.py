@@ -14,6 +14,7 @@ from pathlib import Path
 from fogl.cli import run
 from fogl.config import Params
 from fogl.errors import ConfigError
+from fogl.experiments.cache import CellCache
 from fogl.experiments.paper import sweep_groups
 from fogl.experiments.pool import PoolJob, run_cells
 from fogl.experiments.settings import Settings
@@ -40,12 +41,16 @@ def main() -> None:
         raise ConfigError(f"unknown cell group {group!r}; known: {', '.join(groups)}")
     cfg = read_params(Params.load())
 
+    # finished cells are kept across runs: a stopped or failed stage redoes only the rest
+    cache = CellCache(cfg["settings"], (CORNELL, JACQUARD), cfg["max_model_mb"])
+
     def on_result(result):
         if cfg["mlflow"]:
             from fogl.tracking import log_cell
 
             files = [Path(f) for f in result.model_files]
-            log_cell(result, cfg["settings"], stage=f"cells@{group}", model_files=files)
+            tags = {"cell_digest": cache.key(result.spec)}  # one run per cell, never duplicated
+            log_cell(result, cfg["settings"], f"cells@{group}", files, extra_tags=tags)
 
     if cfg["mlflow"]:
         from fogl.tracking import init_store
@@ -60,7 +65,7 @@ def main() -> None:
             models_dir=str(models),
             max_model_mb=cfg["max_model_mb"],
         )
-        results = run_cells(groups[group], job, cfg["workers"], on_result, desc=group)
+        results = run_cells(groups[group], job, cfg["workers"], on_result, group, cache)
         records = [
             r.summary() | {"history": r.history, "fogl": r.fogl, "models_note": r.models_note}
             for r in results

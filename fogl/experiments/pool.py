@@ -13,6 +13,7 @@ import torch
 from tqdm import tqdm
 
 from ..cli import die_with_parent
+from .cache import CellCache
 from .run import Datasets, run_cell
 from .settings import Settings
 from .spec import CellResult, CellSpec, state_megabytes
@@ -38,13 +39,17 @@ _WORKER: dict = {}
 
 
 def _init(job: PoolJob) -> None:
+    _WORKER["job"] = job
+    _WORKER["settings"] = job.settings()
+    _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir)
+
+
+def _init_worker(job: PoolJob) -> None:
     # Ctrl-C reaches the whole process group: the parent stops the pool (SIGTERM to each
     # worker); a worker whose parent is killed outright gets SIGTERM from the kernel.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent()
-    _WORKER["job"] = job
-    _WORKER["settings"] = job.settings()
-    _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir)
+    _init(job)
 
 
 def _run(spec: CellSpec) -> CellResult:
@@ -120,31 +125,42 @@ def run_cells(
     workers: int,
     on_result: Callable[[CellResult], None] | None = None,
     desc: str = "cells",
+    cache: CellCache | None = None,
 ) -> list[CellResult]:
     """Run ``specs`` in ``workers`` processes; results come back in the order of ``specs``.
 
     ``on_result`` sees each result as it arrives (logging). One summary line per cell is printed
-    as it finishes."""
+    as it finishes. With a ``cache``, cells it holds are taken from it (their models copied into
+    ``job.models_dir``) and every cell that finishes is kept in it at once, so a run stopped
+    half-way loses only the cells that were running."""
     # Check the settings here: a pool whose initializer raises respawns its workers forever.
     job.settings()
     results: dict[int, CellResult] = {}
     bar = tqdm(total=len(specs), desc=desc, unit="cell", mininterval=2.0)
 
-    def done(i: int, res: CellResult) -> None:
+    def done(i: int, res: CellResult, kept: bool = False) -> None:
+        if cache is not None and not kept:
+            cache.store(res)
         results[i] = res
-        bar.write(summary_line(res))
+        bar.write(summary_line(res) + (" (kept from an earlier run)" if kept else ""))
         bar.update()
         if on_result:
             on_result(res)
 
     order = longest_first(specs)
-    if workers <= 1 or len(specs) <= 1:
+    if cache is not None:
+        for i in order:
+            res = cache.load(specs[i], job.models_dir)
+            if res is not None:
+                done(i, res, kept=True)
+        order = [i for i in order if i not in results]
+    if order and (workers <= 1 or len(order) <= 1):
         _init(job)
         for i in order:
             done(i, _run(specs[i]))
-    else:
+    elif order:
         ctx = mp.get_context("spawn")
-        with ctx.Pool(min(workers, len(specs)), initializer=_init, initargs=(job,)) as pool:
+        with ctx.Pool(min(workers, len(order)), initializer=_init_worker, initargs=(job,)) as pool:
             for i, res in pool.imap_unordered(_indexed, [(i, specs[i]) for i in order]):
                 done(i, res)
     bar.close()
