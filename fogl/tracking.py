@@ -4,8 +4,9 @@ Every cell (and every focus run) becomes one MLflow run with its parameters, per
 (logged in batches), the FOGL Step-1 record and heatmap, and the final models; FOGL runs get
 nested runs for Step 1 and each Step-2 cluster. Tags carry the git commit, the DVC stage and the
 DVC experiment name (``DVC_EXP_NAME``). The default store is ``sqlite:///<repo>/mlflow.db`` with
-artifacts in ``<repo>/mlartifacts`` (absolute paths, so queued experiments log into the same
-store). Only the stage's main process writes to the store.
+artifacts in ``<repo>/mlartifacts``, where ``<repo>`` is the repository DVC runs for (also for
+``--temp`` and queued experiments, see :func:`repo_root`), so every run logs into the one store.
+Only the stage's main process writes to the store.
 """
 
 from __future__ import annotations
@@ -25,8 +26,26 @@ EXPERIMENT = "fogl"
 
 
 def repo_root() -> Path:
-    """The repository the pipeline runs in: DVC runs every stage from its root."""
-    return Path.cwd()
+    """The repository the pipeline belongs to. DVC sets ``DVC_ROOT`` to it for every stage,
+    also under ``dvc exp run --temp`` and queued experiments, whose stages run in a temporary
+    copy (``.dvc/tmp/exps/...``) that is deleted afterwards; outside DVC, the current
+    directory."""
+    return Path(os.environ.get("DVC_ROOT") or Path.cwd())
+
+
+@contextlib.contextmanager
+def _store_lock(root: Path):
+    """Hold ``<root>/mlflow.db.lock`` (an exclusive file lock): processes that open a fresh
+    store at once would otherwise run its schema migrations side by side and leave it broken."""
+    import fcntl
+
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / "mlflow.db.lock", "a") as f:
+        fcntl.flock(f, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(f, fcntl.LOCK_UN)
 
 
 def default_tracking_uri(root: Path | None = None) -> str:
@@ -50,13 +69,14 @@ def init_store(
 
     root = root or repo_root()
     uri = uri or os.environ.get("MLFLOW_TRACKING_URI") or default_tracking_uri(root)
-    mlflow.set_tracking_uri(uri)
-    exp = mlflow.get_experiment_by_name(experiment)
-    if exp is None:
-        artifacts = (root / "mlartifacts").resolve()
-        artifacts.mkdir(parents=True, exist_ok=True)
-        return mlflow.create_experiment(experiment, artifact_location=artifacts.as_uri())
-    return exp.experiment_id
+    with _store_lock(root):
+        mlflow.set_tracking_uri(uri)
+        exp = mlflow.get_experiment_by_name(experiment)
+        if exp is None:
+            artifacts = (root / "mlartifacts").resolve()
+            artifacts.mkdir(parents=True, exist_ok=True)
+            return mlflow.create_experiment(experiment, artifact_location=artifacts.as_uri())
+        return exp.experiment_id
 
 
 @contextlib.contextmanager
