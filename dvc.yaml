@@ -12,6 +12,7 @@ stages:
       - fogl/data/cornell.py
       - fogl/data/cornell_objects.csv
       - fogl/data/images.py
+      - fogl/data/issues.py
       - fogl/data/jacquard.py
       - fogl/data/synthetic
       - fogl/errors.py
@@ -40,6 +41,7 @@ stages:
       - fogl/data/cornell.py
       - fogl/data/cornell_objects.csv
       - fogl/data/images.py
+      - fogl/data/issues.py
       - fogl/data/jacquard.py
       - fogl/data/prepare.py
       - fogl/data/prepared.py

@@ -77,6 +77,8 @@ def main() -> None:
             "images": len(prepared["rgb"]),
             "counts": prepared["counts"],
         }
+        if "issues" in prepared:  # what the loader worked around, per file
+            meta["issues"] = prepared["issues"].counts()
         with atomic_dir(out) as tmp:
             write_prepared(
                 tmp,
@@ -99,6 +101,8 @@ def main() -> None:
         f"prepare: {len(cornell['rgb'])} Cornell images ({rects.mean():.1f} positive rectangles "
         f"each) and {len(jacquard['rgb'])} Jacquard scenes at {cfg.size_px} px"
     )
+    if cornell["issues"]:
+        print(f"prepare: worked around in {data.cornell_dir}:\n{cornell['issues'].summary()}")
 
 
 if __name__ == "__main__":

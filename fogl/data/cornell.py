@@ -12,7 +12,8 @@ Layout (extended Cornell, 885 images with ids 0100-0949 and 1000-1034)::
     <root>/NN/pcdXXXXcpos.txt       positive rectangles: 4 lines "x y" per rectangle (pixels)
     <root>/NN/pcdXXXXcneg.txt       negative rectangles, same format
 
-Rectangles containing NaN are skipped (the dataset has some). ``z.txt`` may also sit inside the
+Rectangles containing NaN are skipped (the dataset has some) and counted in a :class:`DataIssues`,
+as are ``z.txt`` lines for images that do not exist. ``z.txt`` may also sit inside the
 image folders; every ``z.txt`` found is read. Several lines per image are allowed; the first line
 of an image gives its object name.
 """
@@ -27,6 +28,7 @@ import numpy as np
 
 from ..errors import DataError
 from .images import inpaint_missing_depth, read_depth_tiff, read_rgb, write_depth_tiff, write_rgb
+from .issues import DataIssues
 
 _IMAGE_RE = re.compile(r"^pcd(\d{4})r\.png$")
 # Cornell point clouds store millimetres; depth images are in metres.
@@ -83,12 +85,17 @@ def index_cornell(root: str | Path) -> list[CornellImage]:
     return sorted(images, key=lambda im: im.image_id)
 
 
-def read_rectangles(path: str | Path) -> np.ndarray:
+NAN_RECTANGLE = "rectangle(s) with a NaN coordinate dropped"
+UNKNOWN_IMAGE = "z.txt line(s) for an image that does not exist ignored"
+
+
+def read_rectangles(path: str | Path, issues: DataIssues | None = None) -> np.ndarray:
     """Read a Cornell rectangle file.
 
     Returns:
         ``(K, 4, 2)`` float64 corners ``(x, y)`` in pixels, file order; rectangles with a NaN
-        coordinate are dropped. Blank lines are ignored.
+        coordinate are dropped (each one noted in ``issues``, by its first line). Blank lines
+        are ignored.
 
     Raises:
         DataError: missing file, a line that is not two numbers, or a count of coordinate lines
@@ -120,7 +127,11 @@ def read_rectangles(path: str | Path) -> np.ndarray:
             f"the rectangle starting at line {start} is incomplete"
         )
     rects = np.array(points, dtype=np.float64).reshape(-1, 4, 2)
-    return rects[np.isfinite(rects).all(axis=(1, 2))]
+    finite = np.isfinite(rects).all(axis=(1, 2))
+    if issues is not None:
+        for k in np.flatnonzero(~finite):
+            issues.add(path, NAN_RECTANGLE, line_numbers[4 * k])
+    return rects[finite]
 
 
 def write_rectangles(path: str | Path, rectangles: np.ndarray) -> None:
@@ -166,8 +177,9 @@ def depth_from_point_cloud(path: str | Path, shape: tuple[int, int]) -> np.ndarr
     return depth
 
 
-def read_object_names(root: str | Path) -> dict[int, str]:
-    """Object name per image id from every ``z.txt`` in ``root`` or its image folders."""
+def read_object_names(root: str | Path, where: dict | None = None) -> dict[int, str]:
+    """Object name per image id from every ``z.txt`` in ``root`` or its image folders; ``where``,
+    if given, receives each image id's ``[(file, line), ...]``."""
     root = Path(root)
     files = [p for p in [root / "z.txt", *sorted(root.glob("*/z.txt"))] if p.is_file()]
     if not files:
@@ -190,12 +202,15 @@ def read_object_names(root: str | Path) -> dict[int, str]:
                     f"{path}, line {number}: image id {fields[0]!r} is not an integer"
                 ) from None
             names.setdefault(image_id, fields[2])
+            if where is not None:
+                where.setdefault(image_id, []).append((path, number))
     return names
 
 
-def read_cornell_image(image: CornellImage) -> dict:
+def read_cornell_image(image: CornellImage, issues: DataIssues | None = None) -> dict:
     """Load one image: ``rgb`` (H, W, 3) uint8 RGB, ``depth`` (H, W) float32 metres (missing
-    values inpainted), ``positives`` and ``negatives`` (K, 4, 2) rectangles in pixels."""
+    values inpainted), ``positives`` and ``negatives`` (K, 4, 2) rectangles in pixels (dropped
+    rectangles noted in ``issues``)."""
     rgb = read_rgb(image.rgb_path)
     if image.depth_path.is_file():
         depth = read_depth_tiff(image.depth_path)
@@ -208,11 +223,11 @@ def read_cornell_image(image: CornellImage) -> dict:
         )
     if depth.shape != rgb.shape[:2]:
         raise DataError(f"{image.depth_path}: depth is {depth.shape}, RGB image is {rgb.shape[:2]}")
-    positives = read_rectangles(image.positive_path)
+    positives = read_rectangles(image.positive_path, issues)
     if len(positives) == 0:
         raise DataError(f"{image.positive_path}: no valid positive rectangle")
     negatives = (
-        read_rectangles(image.negative_path)
+        read_rectangles(image.negative_path, issues)
         if image.negative_path.is_file()
         else np.zeros((0, 4, 2))
     )

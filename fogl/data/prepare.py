@@ -8,7 +8,8 @@ from pathlib import Path
 
 from ..errors import DataError
 from .categories import load_category_map, recategorise
-from .cornell import index_cornell, read_cornell_image, read_object_names
+from .cornell import UNKNOWN_IMAGE, index_cornell, read_cornell_image, read_object_names
+from .issues import DataIssues
 from .jacquard import index_jacquard, read_jacquard_image
 from .prepared import prepare_image
 
@@ -24,11 +25,18 @@ def prepare_cornell_folder(
 
     Returns:
         dict with ``rgb``, ``depth``, ``rectangles`` (lists, one entry per image), ``index`` (rows
-        for index.csv) and ``counts`` (images per category).
+        for index.csv), ``counts`` (images per category) and ``issues`` (:class:`DataIssues`:
+        the rectangles dropped for a NaN and the z.txt lines for images that do not exist).
     """
     root = Path(root)
     images = index_cornell(root)
-    names = read_object_names(root)
+    issues = DataIssues()
+    where: dict[int, list] = {}
+    names = read_object_names(root, where)
+    present = {im.image_id for im in images}
+    for image_id in sorted(set(names) - present):
+        for path, line in where[image_id]:
+            issues.add(path, UNKNOWN_IMAGE, line)
     missing = [im.image_id for im in images if im.image_id not in names]
     if missing:
         raise DataError(
@@ -42,7 +50,7 @@ def prepare_cornell_folder(
     )
     out = {"rgb": [], "depth": [], "rectangles": [], "index": []}
     for im in progress(images) if progress else images:
-        sample = read_cornell_image(im)
+        sample = read_cornell_image(im, issues)
         rgb, depth, rects = prepare_image(
             sample["rgb"], sample["depth"], sample["positives"], crop_px, size_px
         )
@@ -59,6 +67,7 @@ def prepare_cornell_folder(
             }
         )
     out["counts"] = dict(sorted(Counter(row["category"] for row in out["index"]).items()))
+    out["issues"] = issues
     return out
 
 

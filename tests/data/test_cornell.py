@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from fogl.data.cornell import (
+    NAN_RECTANGLE,
+    UNKNOWN_IMAGE,
     CornellImage,
     depth_from_point_cloud,
     index_cornell,
@@ -15,6 +17,8 @@ from fogl.data.cornell import (
     write_rectangles,
 )
 from fogl.data.images import read_depth_tiff
+from fogl.data.issues import DataIssues
+from fogl.data.prepare import prepare_cornell_folder
 from fogl.errors import DataError
 
 from . import formats
@@ -28,6 +32,30 @@ def test_nan_rectangles_are_skipped(fixtures):
     np.testing.assert_allclose(r132[0], [[283, 286.999], [284, 315], [313, 314], [312, 285.999]])
     np.testing.assert_allclose(r165[1, 0], [281, 269.267])
     assert np.isfinite(r132).all()
+
+
+def test_nan_rectangles_are_counted_by_file_and_line(fixtures):
+    issues = DataIssues()
+    p132, p165 = (fixtures / "cornell-nan" / f"pcd{i}cpos.txt" for i in ("0132", "0165"))
+    read_rectangles(p132, issues)
+    read_rectangles(p165, issues)
+    # 0132: rectangles of lines 9-12 and 13-16 hold NaN; 0165: lines 9-12
+    assert issues.counts() == {str(p132): {NAN_RECTANGLE: 2}, str(p165): {NAN_RECTANGLE: 1}}
+    assert issues.summary() == (
+        f"3 {NAN_RECTANGLE} in 2 file(s): {p132} line 9; {p132} line 13; {p165} line 9"
+    )
+
+
+def test_prepare_reports_z_txt_lines_for_missing_images(tiny_root):
+    with (tiny_root / "z.txt").open("a") as f:
+        f.write("4242 9 Ghost 0\n")  # line 6: no image 4242 in the folder
+    out = prepare_cornell_folder(tiny_root, 4, 4)
+    assert out["issues"].counts() == {
+        str(tiny_root / "z.txt"): {UNKNOWN_IMAGE: 1},
+        str(tiny_root / "01" / "pcd0101cpos.txt"): {NAN_RECTANGLE: 1},  # its lines 5-8
+    }
+    assert f"{tiny_root / 'z.txt'} line 6" in out["issues"].summary()
+    assert len(out["index"]) == 3
 
 
 @pytest.fixture
