@@ -1,6 +1,60 @@
 # Stage deps list exactly the fogl/ modules each stage script runs and params exactly the keys
 # its read_params() reads; tests/test_pipeline_files.py checks both against the code.
 stages:
+  # every param checked before any stage deletes its outputs (every stage depends on it)
+  validate:
+    cmd: python stages/validate.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/focus.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - stages/validate.py
+    params:
+      - seed
+      - r
+      - algorithm
+      - scenario
+      - backbone
+      - init
+      - variant
+      - data
+      - generate
+      - prepare
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute
+      - tracking
+    outs:
+      - results/validated.txt
+
   generate:
     cmd: python stages/generate.py
     deps:
@@ -21,6 +75,7 @@ stages:
       - fogl/reporting/__init__.py
       - fogl/reporting/overlays.py
       - stages/generate.py
+      - results/validated.txt
     params:
       - seed
       - generate
@@ -51,6 +106,7 @@ stages:
       - fogl/reporting/__init__.py
       - fogl/reporting/overlays.py
       - stages/prepare.py
+      - results/validated.txt
       - ${data.cornell_dir}
       - ${data.jacquard_dir}
     params:
@@ -79,6 +135,7 @@ stages:
       - fogl/grasp
       - fogl/io.py
       - stages/partition.py
+      - results/validated.txt
       - data/prepared/cornell
     params:
       - seed
@@ -118,6 +175,7 @@ stages:
       - fogl/models/registry.py
       - fogl/models/regressors.py
       - stages/focus_baseline.py
+      - results/validated.txt
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
@@ -171,6 +229,7 @@ stages:
       - fogl/models/registry.py
       - fogl/models/regressors.py
       - stages/step1.py
+      - results/validated.txt
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
@@ -206,6 +265,7 @@ stages:
       - fogl/models/registry.py
       - fogl/models/regressors.py
       - stages/step2.py
+      - results/validated.txt
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
@@ -241,6 +301,7 @@ stages:
       - fogl/reporting/figures.py
       - fogl/tracking.py
       - stages/ensemble.py
+      - results/validated.txt
       - data/prepared/cornell
       - data/prepared/jacquard
       - data/shards
@@ -320,6 +381,7 @@ stages:
         - fogl/reporting/figures.py
         - fogl/tracking.py
         - stages/cells.py
+        - results/validated.txt
         - data/prepared/cornell
         - data/prepared/jacquard
       params:
@@ -374,6 +436,7 @@ stages:
       - fogl/reporting/summary.py
       - fogl/reporting/tables.py
       - stages/tables.py
+      - results/validated.txt
       - results/cells/table2
       - results/cells/table3
       - results/cells/table4

@@ -140,6 +140,16 @@ class GenerateConfig:
         )
 
 
+def working_size(p: Params) -> int:
+    """``prepare.size_px``, the working resolution: GR-ConvNet's two stride-2 convolutions and
+    two transposed ones need it divisible by 4."""
+    s = p.section("prepare")
+    size = s.get("size_px", int, low=8)
+    if size % 4:
+        raise ConfigError(f"{p.source}: {s.key('size_px')} = {size} must be divisible by 4")
+    return size
+
+
 @dataclass(frozen=True)
 class PrepareConfig:
     size_px: int
@@ -150,7 +160,7 @@ class PrepareConfig:
     def from_params(cls, p: Params) -> PrepareConfig:
         s = p.section("prepare")
         return cls(
-            s.get("size_px", int, low=8),
+            working_size(p),
             s.get("cornell_crop_px", int, low=8),
             s.get("jacquard_crop_px", int, low=8),
         )

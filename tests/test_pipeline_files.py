@@ -186,3 +186,22 @@ def test_the_drift_checks_fail_when_a_dep_or_a_param_is_dropped():
     assert "lists r but reads nothing under it" in params_drift(
         dict(stage, params=stage["params"] + ["r"])
     )
+
+
+def test_validate_checks_every_param_any_stage_reads():
+    stages = dict(_stages())
+    checked = params_read(stages["validate"])
+    for name, stage in stages.items():
+        assert params_read(stage) <= checked, name
+        if name != "validate":  # so DVC runs it first and stops on a bad value
+            assert "results/validated.txt" in stage["deps"], name
+
+
+def test_validate_knows_what_generate_writes():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("validate", ROOT / "stages" / "validate.py")
+    validate = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(validate)
+    generated = [o for o in DVC["stages"]["generate"]["outs"] if isinstance(o, str)]
+    assert sorted(validate.GENERATED) == sorted(generated)

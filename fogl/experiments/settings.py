@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..config import Params, PartitionConfig
+from ..config import Params, PartitionConfig, working_size
 from ..data.augment import AugmentConfig
 from ..errors import ConfigError
 from ..federated.server import DistillConfig
@@ -66,7 +66,7 @@ class Settings:
         d, f = p.section("distill"), p.section("fogl")
         model = ModelConfig(
             name="grconvnet",  # the tables' backbone; for_backbone switches it
-            image_size=p.section("prepare").get("size_px", int, low=8),
+            image_size=working_size(p),
             channel_size=m.get("channel_size", int, low=1),
             dropout=m.get("dropout", float, low=0.0, high=1.0, high_open=True),
             alexnet_input_px=m.get("alexnet_input_px", int, low=63),

@@ -1,0 +1,62 @@
+"""Stage `validate`: every param that any stage reads, checked before any stage runs.
+
+DVC deletes a stage's outputs before it runs the stage's command, so a bad value found by the
+stage itself (r = 1.5, algorithm = foo, train.rounds = 0, a data folder that does not exist)
+would cost its previous outputs. Every other stage depends on this stage's output, so DVC runs
+it first and stops on a bad value before anything is deleted. The output is one fixed line: it
+does not change with the params, so a valid change reruns only the stages that read it.
+
+Reads: every section   Writes: results/validated.txt
+"""
+
+from pathlib import Path
+
+from fogl.cli import run
+from fogl.config import (
+    DataConfig,
+    GenerateConfig,
+    Params,
+    PartitionConfig,
+    PrepareConfig,
+    non_iid_ratio,
+)
+from fogl.errors import ConfigError
+from fogl.experiments.focus import focus_settings
+from fogl.io import atomic_file
+
+OUT = Path("results/validated.txt")
+# what the generate stage writes (dvc.yaml): these may be absent until it has run
+GENERATED = ("data/raw/synthetic-cornell", "data/raw/synthetic-jacquard")
+
+
+def read_params(p: Params) -> DataConfig:
+    """What every stage's read_params reads (tests/test_pipeline_files.py checks the union)."""
+    GenerateConfig.from_params(p)
+    PrepareConfig.from_params(p)
+    PartitionConfig.from_params(p)
+    non_iid_ratio(p)
+    focus_settings(p)  # the focus cell (r, algorithm, ...) and every simulation section
+    p.section("compute").get("workers", int, low=1)
+    tracking = p.section("tracking")
+    tracking.get("mlflow", bool)
+    tracking.get("max_model_mb", float, low=0.0)
+    return DataConfig.from_params(p)
+
+
+def check_data_folders(data: DataConfig, source: str) -> None:
+    for key in ("cornell_dir", "jacquard_dir"):
+        folder = str(getattr(data, key))
+        if Path(folder) not in map(Path, GENERATED) and not Path(folder).is_dir():
+            raise ConfigError(f"{source}: data.{key} = {folder!r}: no such folder")
+
+
+def main() -> None:
+    p = Params.load()
+    check_data_folders(read_params(p), p.source)
+    with atomic_file(OUT) as f:
+        f.write("params.yaml checked: every stage's params are valid\n")
+    print("validate: params.yaml is valid for every stage")
+
+
+if __name__ == "__main__":
+    run(main)

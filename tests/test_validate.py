@@ -1,0 +1,57 @@
+"""The validate stage: a bad value of any param any stage reads fails before any stage runs,
+with a message naming the key; a data folder that does not exist names its param."""
+
+import importlib.util
+from pathlib import Path
+
+import pytest
+import yaml
+
+from fogl.config import Params
+from fogl.errors import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+_spec = importlib.util.spec_from_file_location("validate", ROOT / "stages" / "validate.py")
+validate = importlib.util.module_from_spec(_spec)
+_spec.loader.exec_module(validate)
+
+
+def _params(tmp_path, **changes) -> Params:
+    data = yaml.safe_load((ROOT / "params.yaml").read_text())
+    for dotted, value in changes.items():
+        node = data
+        *parents, last = dotted.split(".")
+        for k in parents:
+            node = node[k]
+        node[last] = value
+    path = tmp_path / "params.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return Params.load(path)
+
+
+def test_the_repositorys_params_are_valid(tmp_path):
+    validate.check_data_folders(validate.read_params(_params(tmp_path)), "params.yaml")
+
+
+@pytest.mark.parametrize(
+    "key, value, message",
+    [
+        ("r", 1.5, "r"),
+        ("algorithm", "foo", "foo"),
+        ("train.rounds", 0, "train.rounds"),
+        ("compute.workers", 0, "compute.workers"),
+        ("generate.cornell_views_per_object", 0, "generate.cornell_views_per_object"),
+        ("prepare.size_px", 30, "size"),
+        ("fogl.step1_max_rounds", 6, "step1_max_rounds"),
+        ("tracking.mlflow", "yes", "tracking.mlflow"),
+    ],
+)
+def test_bad_values_name_their_key(tmp_path, key, value, message):
+    with pytest.raises(ConfigError, match=message):
+        validate.read_params(_params(tmp_path, **{key: value}))
+
+
+def test_missing_data_folder_names_its_param(tmp_path):
+    data = validate.read_params(_params(tmp_path, **{"data.cornell_dir": "/nonexistent"}))
+    with pytest.raises(ConfigError, match=r"data.cornell_dir = '/nonexistent': no such folder"):
+        validate.check_data_folders(data, "params.yaml")
