@@ -72,8 +72,6 @@ stages:
       - fogl/errors.py
       - fogl/grasp
       - fogl/io.py
-      - fogl/reporting/__init__.py
-      - fogl/reporting/overlays.py
       - stages/generate.py
       - results/validated.txt
     params:
@@ -82,8 +80,6 @@ stages:
     outs:
       - data/raw/synthetic-cornell
       - data/raw/synthetic-jacquard
-      - reports/figures/synthetic_contact_sheet.png:
-          cache: false
 
   prepare:
     cmd: python stages/prepare.py
@@ -103,8 +99,6 @@ stages:
       - fogl/errors.py
       - fogl/grasp
       - fogl/io.py
-      - fogl/reporting/__init__.py
-      - fogl/reporting/overlays.py
       - stages/prepare.py
       - results/validated.txt
       - ${data.cornell_dir}
@@ -115,6 +109,55 @@ stages:
     outs:
       - data/prepared/cornell
       - data/prepared/jacquard
+
+  # the data's pictures and Table I count, redrawn from the cached data (never lost with it)
+  synthetic_report:
+    cmd: python stages/data_report.py synthetic
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
+      - fogl/data/cornell.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/images.py
+      - fogl/data/issues.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/overlays.py
+      - stages/data_report.py
+      - results/validated.txt
+      - data/raw/synthetic-cornell
+    outs:
+      - reports/figures/synthetic_contact_sheet.png:
+          cache: false
+
+  data_report:
+    cmd: python stages/data_report.py prepared
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
+      - fogl/data/cornell.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/images.py
+      - fogl/data/issues.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/overlays.py
+      - stages/data_report.py
+      - results/validated.txt
+      - data/prepared/cornell
+    outs:
       - reports/figures/prepared_contact_sheet.png:
           cache: false
       - reports/recategorisation.md:

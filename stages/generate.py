@@ -1,46 +1,22 @@
 """Stage `generate`: render the synthetic Cornell- and Jacquard-layout datasets.
 
-Reads: seed, generate.*   Writes: data/raw/synthetic-cornell/, data/raw/synthetic-jacquard/,
-reports/figures/synthetic_contact_sheet.png (one image per Table I category, read back with the
-Cornell loader, positive rectangles drawn).
+Reads: seed, generate.*   Writes: data/raw/synthetic-cornell/, data/raw/synthetic-jacquard/
+(their contact sheet is the data_report stage's).
 """
 
 from pathlib import Path
 
 from fogl.cli import progress, run
 from fogl.config import GenerateConfig, Params
-from fogl.data.categories import TABLE_I, display_name, load_category_map, recategorise
-from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
 from fogl.data.synthetic import (
     directory_size_bytes,
     write_synthetic_cornell,
     write_synthetic_jacquard,
 )
-from fogl.io import atomic_dir, atomic_file
-from fogl.reporting.overlays import contact_sheet, draw_rectangles
+from fogl.io import atomic_dir
 
 CORNELL_OUT = Path("data/raw/synthetic-cornell")
 JACQUARD_OUT = Path("data/raw/synthetic-jacquard")
-SHEET = Path("reports/figures/synthetic_contact_sheet.png")
-
-
-def write_contact_sheet(cornell_dir: Path, out: Path) -> None:
-    images = {im.image_id: im for im in index_cornell(cornell_dir)}
-    categories = recategorise(read_object_names(cornell_dir), load_category_map())
-    first = {}
-    for image_id in sorted(categories):
-        first.setdefault(categories[image_id].category, image_id)
-    tiles, labels = [], []
-    for large, key, _ in TABLE_I:
-        sample = read_cornell_image(images[first[key]])
-        tiles.append(draw_rectangles(sample["rgb"], sample["positives"])[60:420, 100:540])
-        labels.append(f"{large}/{display_name(key)}  pcd{first[key]:04d}")
-    import cv2
-
-    sheet = contact_sheet(tiles, labels, columns=6, tile_px=330)
-    with atomic_file(out, "wb") as f:
-        ok, png = cv2.imencode(".png", cv2.cvtColor(sheet, cv2.COLOR_RGB2BGR))
-        f.write(png.tobytes())
 
 
 def read_params(p: Params) -> GenerateConfig:
@@ -66,11 +42,10 @@ def main() -> None:
             cfg.workers,
             progress("render jacquard", "img"),
         )
-    write_contact_sheet(CORNELL_OUT, SHEET)
     mb = (directory_size_bytes(CORNELL_OUT) + directory_size_bytes(JACQUARD_OUT)) / 1e6
     print(
         f"generate: 885 Cornell-layout images, {n_jacquard} Jacquard-layout scenes, {mb:.1f} MB "
-        f"on disk; contact sheet {SHEET}"
+        "on disk"
     )
 
 

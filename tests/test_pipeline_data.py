@@ -17,7 +17,7 @@ pytestmark = pytest.mark.slow
 
 def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
     repo = make_repo_copy(tmp_path / "repo")
-    run(["dvc", "repro", "partition"], repo)
+    run(["dvc", "repro", "partition", "data_report", "synthetic_report"], repo)
     raw = repo / "data" / "raw"
     size = tree_size_bytes(raw)
     assert size <= 150e6, f"synthetic data takes {size / 1e6:.1f} MB on disk"
@@ -79,7 +79,7 @@ def test_data_stages_on_a_real_cornell_layout_folder(tmp_path, fixtures):
         },
     }
     repo = make_repo_copy(tmp_path / "repo", override)
-    out = run(["dvc", "repro", "partition"], repo)
+    out = run(["dvc", "repro", "partition", "data_report"], repo)
     assert "generate" not in out.stdout  # the synthetic generator is not upstream of a real folder
     assert not (repo / "data" / "raw").exists()
     table = (repo / "reports" / "recategorisation.md").read_text()
