@@ -19,9 +19,10 @@ ROOT = Path(__file__).resolve().parents[1]
 
 STAGE = textwrap.dedent(
     """
-    import multiprocessing as mp, os, sys, time
+    import os, sys, time
     from pathlib import Path
-    from fogl.cli import die_with_parent, run
+    from fogl.cli import run
+    from fogl.experiments.pool import WorkerPool
     from fogl.io import atomic_dir
 
     def nap(_):
@@ -30,10 +31,9 @@ STAGE = textwrap.dedent(
     def main():
         with atomic_dir(Path(sys.argv[1]) / "out") as tmp:
             (tmp / "part.txt").write_text("half")
-            with mp.get_context("spawn").Pool(2, initializer=die_with_parent) as pool:
-                pids = [w.pid for w in pool._pool]  # the worker processes
-                (Path(sys.argv[1]) / "workers").write_text(" ".join(map(str, pids)))
-                pool.map(nap, range(2))
+            with WorkerPool(2) as pool:  # the cells stage's pool
+                (Path(sys.argv[1]) / "workers").write_text(" ".join(map(str, pool.pids)))
+                list(pool.imap_unordered(nap, range(int(sys.argv[2]))))
 
     if __name__ == "__main__":
         run(main)
@@ -41,14 +41,17 @@ STAGE = textwrap.dedent(
 )
 
 
-def _start(tmp_path: Path) -> tuple[subprocess.Popen, list[int]]:
+def _start(tmp_path: Path, tasks: int = 2) -> tuple[subprocess.Popen, list[int]]:
     script = tmp_path / "stage.py"
     script.write_text(STAGE)
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "old.txt").write_text("previous output")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.Popen(
-        [sys.executable, str(script), str(tmp_path)], env=env, stderr=subprocess.PIPE, text=True
+        [sys.executable, str(script), str(tmp_path), str(tasks)],
+        env=env,
+        stderr=subprocess.PIPE,
+        text=True,
     )
     workers = tmp_path / "workers"
     deadline = time.monotonic() + 60
@@ -79,9 +82,13 @@ def _state(pid: int) -> str:
 pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="needs /proc")
 
 
+@pytest.mark.parametrize("tasks", [2, 1], ids=["workers busy", "one worker idle"])
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT, signal.SIGHUP])
-def test_signal_stops_the_stage_and_removes_partial_outputs(tmp_path, sig):
-    proc, workers = _start(tmp_path)
+def test_signal_stops_the_stage_and_removes_partial_outputs(tmp_path, sig, tasks):
+    # with one task for two workers, one worker waits for a task (in multiprocessing.Pool it
+    # holds the task queue's lock then, and Pool.terminate hangs)
+    proc, workers = _start(tmp_path, tasks)
+    time.sleep(1.0)  # let the workers take their tasks
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 128 + sig, err

@@ -4,7 +4,9 @@ one summary line per cell, and each cell's final models saved beside its results
 from __future__ import annotations
 
 import multiprocessing as mp
+import multiprocessing.connection as mp_connection
 import signal
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,12 +46,98 @@ def _init(job: PoolJob) -> None:
     _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir)
 
 
-def _init_worker(job: PoolJob) -> None:
-    # Ctrl-C reaches the whole process group: the parent stops the pool (SIGTERM to each
-    # worker); a worker whose parent is killed outright gets SIGTERM from the kernel.
+def _worker_loop(conn, initializer, initargs) -> None:
+    # Ctrl-C reaches the whole process group: the parent stops the pool; a worker whose parent
+    # is killed outright gets SIGTERM from the kernel.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent()
-    _init(job)
+    failed = None
+    try:
+        if initializer is not None:
+            initializer(*initargs)
+    except Exception as err:  # the answer to every task
+        failed = err
+    while (task := conn.recv()) is not None:
+        fn, arg = task
+        try:
+            if failed is not None:
+                raise failed
+            result = fn(arg)
+        except Exception as err:
+            _send_error(conn, err)
+            continue
+        conn.send((True, result))
+
+
+def _send_error(conn, err: Exception) -> None:
+    """Send ``err`` back whole (the parent re-raises it), or as text if it does not pickle."""
+    trace = traceback.format_exc()
+    try:
+        conn.send((False, (err, trace)))
+    except Exception:
+        conn.send((False, (RuntimeError(f"{type(err).__name__}: {err}"), trace)))
+
+
+class WorkerPool:
+    """``workers`` spawned processes, each fed one task at a time over its own pipe, that never
+    outlive the ``with`` block: on an error or an interruption (Ctrl-C, SIGTERM) they are killed
+    at once. (multiprocessing.Pool's terminate can block forever on a worker that waits for a
+    task while holding the shared task queue's lock; here no lock is shared.)"""
+
+    def __init__(self, workers: int, initializer=None, initargs=()):
+        ctx = mp.get_context("spawn")
+        self._conns, self._procs = [], []
+        for _ in range(workers):
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(
+                target=_worker_loop, args=(child, initializer, initargs), daemon=True
+            )
+            proc.start()
+            child.close()
+            self._conns.append(parent)
+            self._procs.append(proc)
+
+    @property
+    def pids(self) -> list[int]:
+        return [p.pid for p in self._procs]
+
+    def imap_unordered(self, fn, items):
+        """``fn(item)`` for every item, yielded as the workers finish them."""
+        todo, idle, busy = iter(items), list(self._conns), set()
+        while True:
+            while idle and (item := next(todo, _DONE)) is not _DONE:
+                conn = idle.pop()
+                conn.send((fn, item))
+                busy.add(conn)
+            if not busy:
+                return
+            for conn in mp_connection.wait(list(busy)):
+                try:
+                    ok, value = conn.recv()
+                except EOFError:
+                    raise RuntimeError("a worker process died (out of memory?)") from None
+                if not ok:
+                    err, trace = value
+                    raise err from RuntimeError(f"in the worker:\n{trace}")
+                busy.discard(conn)
+                idle.append(conn)
+                yield value
+
+    def __enter__(self) -> WorkerPool:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        if exc_type is None:
+            for conn in self._conns:
+                conn.send(None)
+        else:
+            for proc in self._procs:
+                proc.kill()
+        for proc in self._procs:
+            proc.join()
+
+
+_DONE = object()
 
 
 def _run(spec: CellSpec) -> CellResult:
@@ -159,8 +247,7 @@ def run_cells(
         for i in order:
             done(i, _run(specs[i]))
     elif order:
-        ctx = mp.get_context("spawn")
-        with ctx.Pool(min(workers, len(order)), initializer=_init_worker, initargs=(job,)) as pool:
+        with WorkerPool(min(workers, len(order)), _init, (job,)) as pool:
             for i, res in pool.imap_unordered(_indexed, [(i, specs[i]) for i in order]):
                 done(i, res)
     bar.close()
