@@ -33,18 +33,28 @@ def repo_root() -> Path:
     return Path(os.environ.get("DVC_ROOT") or Path.cwd())
 
 
+_LOCKED: set[Path] = set()  # stores this process holds the lock of (the lock is re-entrant)
+
+
 @contextlib.contextmanager
 def _store_lock(root: Path):
     """Hold ``<root>/mlflow.db.lock`` (an exclusive file lock): processes that open a fresh
-    store at once would otherwise run its schema migrations side by side and leave it broken."""
+    store at once would otherwise run its schema migrations side by side and leave it broken,
+    and two that log the same cell at once would both log it."""
     import fcntl
 
+    root = root.resolve()
+    if root in _LOCKED:
+        yield
+        return
     root.mkdir(parents=True, exist_ok=True)
     with open(root / "mlflow.db.lock", "a") as f:
         fcntl.flock(f, fcntl.LOCK_EX)
+        _LOCKED.add(root)
         try:
             yield
         finally:
+            _LOCKED.discard(root)
             fcntl.flock(f, fcntl.LOCK_UN)
 
 
@@ -159,19 +169,33 @@ def log_cell(
     ensemble_model=None,
     extra_tags: dict | None = None,
 ) -> str:
+    """:func:`_log_cell` under the store's lock (several processes log into one store: queued
+    experiments run side by side)."""
+    with _store_lock(repo_root()):
+        return _log_cell(result, settings, stage, model_files, ensemble_model, extra_tags)
+
+
+def _log_cell(
+    result,
+    settings,
+    stage: str,
+    model_files: list[Path] = (),
+    ensemble_model=None,
+    extra_tags: dict | None = None,
+) -> str:
     """Log one finished cell (a :class:`fogl.experiments.CellResult`); returns the run id.
 
     With a ``cell_digest`` in ``extra_tags`` (the cell cache's key: spec, settings, data, code)
     a cell is logged once: a finished run with the same digest is kept and nothing is logged;
-    earlier attempts that did not finish (KILLED, FAILED, RUNNING) are deleted first."""
+    earlier attempts that ended unfinished (KILLED, FAILED) are deleted first."""
     _quiet()
     import mlflow
     from mlflow.tracking import MlflowClient
 
     from .reporting.figures import cross_evaluation_heatmap
 
+    exp_id = init_store()  # first: it sets the tracking URI the client resolves
     client = MlflowClient()
-    exp_id = init_store()
     spec = result.spec
     tags = _tags(stage, {"cell": spec.label, **(extra_tags or {})})
     if "cell_digest" in tags:
@@ -246,13 +270,14 @@ def log_cell(
 
 
 def _replace_attempts(client, exp_id: str, digest: str) -> str | None:
-    """The id of a finished run of this cell digest, if any; otherwise delete every earlier
-    attempt (and its nested runs) and return None."""
+    """The id of a finished run of this cell digest, if any; otherwise delete the earlier
+    attempts that ended unfinished (and their nested runs) and return None. A RUNNING one is
+    left alone: only a process killed outright leaves one behind for good."""
     attempts = client.search_runs([exp_id], filter_string=f"tags.cell_digest = '{digest}'")
     finished = [r for r in attempts if r.info.status == "FINISHED"]
     if finished:
         return finished[0].info.run_id
-    for run in attempts:
+    for run in (r for r in attempts if r.info.status in ("KILLED", "FAILED")):
         children = client.search_runs(
             [exp_id], filter_string=f"tags.mlflow.parentRunId = '{run.info.run_id}'"
         )

@@ -37,3 +37,28 @@ def test_a_cell_is_logged_once_and_killed_attempts_are_replaced(tmp_path, monkey
     # another digest (changed code or params) is another run
     tracking.log_cell(result, settings, "cells@table2", extra_tags={"cell_digest": "d2"})
     assert len(_runs(client, exp)) == 2
+
+
+def test_a_stage_in_a_temporary_workspace_logs_into_the_repositorys_store(tmp_path):
+    # `dvc exp run --temp` / queued experiments: the stage runs in a copy, DVC_ROOT names the
+    # repository; a fresh process (no tracking URI set yet), as a stage is
+    import os
+    import sqlite3
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root, workspace = tmp_path / "repo", tmp_path / "repo" / ".dvc" / "tmp" / "exps" / "tmp1"
+    workspace.mkdir(parents=True)
+    code = (
+        "from fogl import tracking\n"
+        "from tests.test_cell_cache import SPECS, _result\n"
+        "from tests.tiny import tiny_settings\n"
+        "tracking.log_cell(_result(SPECS[0]), tiny_settings(), 'cells@table2')\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k != "MLFLOW_TRACKING_URI"}
+    env |= {"DVC_ROOT": str(root), "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    subprocess.run([sys.executable, "-c", code], cwd=workspace, env=env, check=True)
+    with sqlite3.connect(root / "mlflow.db") as db:
+        assert db.execute("select status from runs").fetchall() == [("FINISHED",)]
+    assert not (workspace / "mlflow.db").exists()
