@@ -78,7 +78,7 @@ fogl:
   beta: 10                 # elimination patience (percentage points), eq. (2)
   gamma: 3                 # Step 1 ends after the same clustering gamma rounds in a row
   step1_max_rounds: 3       # cap on Step 1; must leave rounds for Step 2 (< train.rounds)
-  bandwidth: null          # mean-shift bandwidth (points); null = estimate
+  bandwidth: estimate      # mean-shift bandwidth (points), or estimate it from bandwidth_quantile
   bandwidth_quantile: 0.3
   aux_margin: 10           # eliminate models this many points below the mean on the server set
   aux_chunks: 4            # auxiliary profile: accuracy on this many chunks of the server set

@@ -9,6 +9,7 @@ does not change with the params, so a valid change reruns only the stages that r
 Reads: every section   Writes: results/validated.txt
 """
 
+import os
 from pathlib import Path
 
 from fogl.cli import run
@@ -52,7 +53,16 @@ def check_data_folders(data: DataConfig, source: str) -> None:
 
 def main() -> None:
     p = Params.load()
-    check_data_folders(read_params(p), p.source)
+    try:
+        check_data_folders(read_params(p), p.source)
+    except ConfigError as err:
+        if os.environ.get("DVC_EXP_NAME") and Path(os.environ.get("DVC_ROOT", "")) == Path.cwd():
+            # a workspace `dvc exp run -S` has written the value into params.yaml already
+            raise ConfigError(
+                f"{err}\n(`dvc exp run -S` wrote this value into params.yaml: `git diff HEAD "
+                "params.yaml` shows it; `dvc exp run --temp` leaves the workspace untouched)"
+            ) from None
+        raise
     with atomic_file(OUT) as f:
         f.write("params.yaml checked: every stage's params are valid\n")
     print("validate: params.yaml is valid for every stage")

@@ -55,3 +55,17 @@ def test_missing_data_folder_names_its_param(tmp_path):
     data = validate.read_params(_params(tmp_path, **{"data.cornell_dir": "/nonexistent"}))
     with pytest.raises(ConfigError, match=r"data.cornell_dir = '/nonexistent': no such folder"):
         validate.check_data_folders(data, "params.yaml")
+
+
+@pytest.mark.parametrize("value", ["estimate", None, 12.5])
+def test_bandwidth_is_a_number_or_estimate(tmp_path, value):
+    from fogl.experiments.settings import Settings
+
+    bandwidth = Settings.from_params(_params(tmp_path, **{"fogl.bandwidth": value})).fogl.bandwidth
+    assert bandwidth == (None if value in ("estimate", None) else value)
+
+
+@pytest.mark.parametrize("value", ["auto", 0, -1.0, True])
+def test_bad_bandwidth_names_its_key(tmp_path, value):
+    with pytest.raises(ConfigError, match="fogl.bandwidth"):
+        validate.read_params(_params(tmp_path, **{"fogl.bandwidth": value}))

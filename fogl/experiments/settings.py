@@ -97,13 +97,16 @@ class Settings:
             lr_decay=t.get("lr_decay", float, low=0.0, high=1.0, low_open=True),
             precision=t.get("precision", str, choices=PRECISIONS),
         )
-        bandwidth = f.get("bandwidth", object, default=None)
-        if bandwidth is not None and (
+        # "estimate" rather than null: `dvc exp run -S` rewrites a YAML null as an empty value
+        bandwidth = f.get("bandwidth", object, default="estimate")
+        if bandwidth in ("estimate", None):
+            bandwidth = None
+        elif (
             isinstance(bandwidth, bool) or not isinstance(bandwidth, (int, float)) or bandwidth <= 0
         ):
             raise ConfigError(
-                f"{p.source}: fogl.bandwidth = {bandwidth!r} must be a positive number or null "
-                "(estimate)"
+                f"{p.source}: fogl.bandwidth = {bandwidth!r} must be a positive number (points) or "
+                "'estimate'"
             )
         fogl = FoglConfig(
             aux_eval_images=f.get("aux_eval_images", int, low=0),
