@@ -106,9 +106,13 @@ stages:
     params:
       - data
       - prepare
+    # kept in place while the stage runs (its atomic writes replace them only on success), so a
+    # corrupt input file fails the stage without costing the previous prepared data
     outs:
-      - data/prepared/cornell
-      - data/prepared/jacquard
+      - data/prepared/cornell:
+          persist: true
+      - data/prepared/jacquard:
+          persist: true
 
   # the data's pictures and Table I count, redrawn from the cached data (never lost with it)
   synthetic_report:
