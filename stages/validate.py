@@ -59,8 +59,8 @@ def main() -> None:
         if os.environ.get("DVC_EXP_NAME") and Path(os.environ.get("DVC_ROOT", "")) == Path.cwd():
             # a workspace `dvc exp run -S` has written the value into params.yaml already
             raise ConfigError(
-                f"{err}\n(`dvc exp run -S` wrote this value into params.yaml: `git diff HEAD "
-                "params.yaml` shows it; `dvc exp run --temp` leaves the workspace untouched)"
+                f"{err}\n(`dvc exp run -S` has written this value into params.yaml: set it back "
+                "there; `dvc exp run --temp` leaves the workspace untouched)"
             ) from None
         raise
     with atomic_file(OUT) as f:

@@ -102,11 +102,13 @@ def _outputs(repo: Path) -> dict[str, str]:
 
 
 def test_bad_param_in_an_experiment_fails_and_keeps_the_outputs(repo):
-    before = _outputs(repo)
+    before, original = _outputs(repo), (repo / "params.yaml").read_text()
     proc = run(["dvc", "exp", "run", "-S", "r=1.5"], repo, check=False)
-    run(["git", "checkout", "HEAD", "--", "params.yaml"], repo)
+    # DVC leaves its -S value there (here `git status` did not show it and `git checkout`
+    # did not undo it): put the text back
+    (repo / "params.yaml").write_text(original)
     assert proc.returncode != 0 and "failed to reproduce 'validate'" in proc.stderr
-    assert "r = 1.5 must be <= 1.0" in proc.stderr and "dvc exp run -S` wrote" in proc.stderr
+    assert "r = 1.5 must be <= 1.0" in proc.stderr and "-S` has written" in proc.stderr
     assert _outputs(repo) == before
 
 
@@ -147,9 +149,9 @@ def test_corrupt_input_file_fails_and_keeps_the_outputs(repo, tmp_path):
     bad = corrupt / "01" / "pcd0100cpos.txt"
     bad.write_text("120 80\n121 oops\n")
     outputs = [repo / "data" / "prepared", repo / "reports" / "recategorisation.md"]
-    before = _digest(*outputs)
+    before, original = _digest(*outputs), (repo / "params.yaml").read_text()
     proc = run(["dvc", "exp", "run", "-S", f"data.cornell_dir={corrupt}"], repo, check=False)
-    run(["git", "checkout", "HEAD", "--", "params.yaml"], repo)
+    (repo / "params.yaml").write_text(original)
     assert proc.returncode != 0
     assert f"{bad}, line 2: expected two numbers" in proc.stderr
     assert _digest(*outputs) == before
