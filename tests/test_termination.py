@@ -49,6 +49,9 @@ def _start(tmp_path: Path, tasks: int = 2) -> tuple[subprocess.Popen, list[int]]
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.Popen(
         [sys.executable, str(script), str(tmp_path), str(tasks)],
+        # a shell without job control starts background jobs with SIGINT ignored, and the
+        # ignoring is inherited: give the stage the default, as a terminal's Ctrl-C finds it
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
         env=env,
         stderr=subprocess.PIPE,
         text=True,
