@@ -12,6 +12,7 @@ Only the stage's main process writes to the store.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import socket
@@ -161,21 +162,20 @@ def settings_params(settings) -> dict:
     }
 
 
-def log_cell(
-    result,
-    settings,
-    stage: str,
-    model_files: list[Path] = (),
-    ensemble_model=None,
-    extra_tags: dict | None = None,
-) -> str:
-    """:func:`_log_cell` under the store's lock (several processes log into one store: queued
+def _holding_store_lock(fn):
+    """Run ``fn`` under the store's lock (several processes log into one store: queued
     experiments run side by side)."""
-    with _store_lock(repo_root()):
-        return _log_cell(result, settings, stage, model_files, ensemble_model, extra_tags)
+
+    @functools.wraps(fn)
+    def locked(*args, **kwargs):
+        with _store_lock(repo_root()):
+            return fn(*args, **kwargs)
+
+    return locked
 
 
-def _log_cell(
+@_holding_store_lock
+def log_cell(
     result,
     settings,
     stage: str,
