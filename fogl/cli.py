@@ -8,7 +8,10 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
+import time
 from collections.abc import Callable
+from pathlib import Path
 
 from tqdm import tqdm
 
@@ -37,7 +40,12 @@ def stop_on_signals() -> None:
 
 def die_with_parent(sig: int = signal.SIGTERM) -> None:
     """Have the kernel send ``sig`` to this process when its parent exits (Linux; elsewhere a
-    no-op), and send it now if the parent is already gone."""
+    no-op), and send it now if the parent is already gone.
+
+    A stage that ``dvc`` starts through a shell which does not ``exec`` its command (dash, the
+    usual /bin/sh, keeps waiting as the stage's parent) would outlive a killed ``dvc``: the
+    shell is the parent and lives on. Such ``sh -c`` wrappers are looked through, and a thread
+    watches the first ancestor that is not one."""
     if not sys.platform.startswith("linux"):
         return
     spawner = multiprocessing.parent_process()  # a pool worker's parent, even if already gone
@@ -48,6 +56,42 @@ def die_with_parent(sig: int = signal.SIGTERM) -> None:
         return
     if os.getppid() != parent:  # the parent died before the request took effect
         os.kill(os.getpid(), sig)
+        return
+    owner = parent
+    while _is_shell_wrapper(owner) and (stat := _proc_stat(owner)) is not None:
+        owner = stat[0]
+    if owner != parent and (stat := _proc_stat(owner)) is not None:
+        threading.Thread(target=_watch, args=(owner, stat[1], sig), daemon=True).start()
+
+
+_SHELLS = {"sh", "dash", "bash", "zsh", "ksh", "mksh", "ash", "fish"}
+_WATCH_INTERVAL_S = 0.5
+
+
+def _proc_stat(pid: int) -> tuple[int, int] | None:
+    """(parent pid, start time in clock ticks) of a live process; None once it is gone or a
+    zombie. The start time tells a process from a later one that reuses its pid."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return None
+    return None if fields[0] in "ZX" else (int(fields[1]), int(fields[19]))
+
+
+def _is_shell_wrapper(pid: int) -> bool:
+    """Whether ``pid`` is a shell running a ``-c`` command line."""
+    try:
+        argv = Path(f"/proc/{pid}/cmdline").read_bytes().split(b"\0")
+    except OSError:
+        return False
+    return Path(os.fsdecode(argv[0])).name.lstrip("-") in _SHELLS and b"-c" in argv[1:]
+
+
+def _watch(pid: int, start: int, sig: int) -> None:
+    while (stat := _proc_stat(pid)) is not None and stat[1] == start:
+        time.sleep(_WATCH_INTERVAL_S)
+    # to the main thread, so that a blocking wait there is interrupted and its handler runs
+    signal.pthread_kill(threading.main_thread().ident, sig)
 
 
 def run(main: Callable[[], None]) -> None:

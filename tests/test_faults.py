@@ -65,7 +65,9 @@ def test_killed_table_stage_resumes_with_the_same_bytes(repo):
     dvc = subprocess.Popen(
         ["dvc", "repro", "--force", "--single-item", "cells@table2"],
         cwd=repo,
-        env=stage_env(repo),
+        # dvc runs a stage through $SHELL -c; /bin/sh (dash) stays as the stage's parent, the
+        # harder case for noticing that dvc was killed
+        env=stage_env(repo) | {"SHELL": "/bin/sh"},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
@@ -81,7 +83,7 @@ def test_killed_table_stage_resumes_with_the_same_bytes(repo):
         time.sleep(0.2)
     assert not _processes_in(repo), "the stage or its workers outlived dvc"
     finished = len(list(kept.glob("*/record.json")))
-    assert 3 <= finished < n_cells
+    assert 3 <= finished < n_cells, "the stage ran on after dvc was killed"
     for out in ("cells", "models"):
         assert not list((repo / "results" / out).glob(".table2.tmp-*")), "temporary left"
     assert all(status != "RUNNING" for _, status in _runs(repo))

@@ -32,7 +32,8 @@ STAGE = textwrap.dedent(
         with atomic_dir(Path(sys.argv[1]) / "out") as tmp:
             (tmp / "part.txt").write_text("half")
             with WorkerPool(2) as pool:  # the cells stage's pool
-                (Path(sys.argv[1]) / "workers").write_text(" ".join(map(str, pool.pids)))
+                pids = [os.getpid(), *pool.pids]
+                (Path(sys.argv[1]) / "workers").write_text(" ".join(map(str, pids)))
                 list(pool.imap_unordered(nap, range(int(sys.argv[2]))))
 
     if __name__ == "__main__":
@@ -41,14 +42,31 @@ STAGE = textwrap.dedent(
 )
 
 
-def _start(tmp_path: Path, tasks: int = 2) -> tuple[subprocess.Popen, list[int]]:
+# dvc's way of starting a stage: through a shell, which dash (the usual /bin/sh) does not exec
+# into the command, so the stage's parent is the waiting shell
+LAUNCHER = textwrap.dedent(
+    """
+    import subprocess, sys
+    subprocess.run(["/bin/sh", "-c", " ".join(sys.argv[1:])])
+    """
+)
+
+
+def _start(
+    tmp_path: Path, tasks: int = 2, via_shell: bool = False
+) -> tuple[subprocess.Popen, list[int]]:
+    """The stage (or, ``via_shell``, a launcher running it through ``/bin/sh -c``), and the pids
+    of the stage and its two workers."""
     script = tmp_path / "stage.py"
     script.write_text(STAGE)
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "old.txt").write_text("previous output")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
+    command = [sys.executable, str(script), str(tmp_path), str(tasks)]
+    if via_shell:
+        command = [sys.executable, "-c", LAUNCHER, *command]
     proc = subprocess.Popen(
-        [sys.executable, str(script), str(tmp_path), str(tasks)],
+        command,
         # a shell without job control starts background jobs with SIGINT ignored, and the
         # ignoring is inherited: give the stage the default, as a terminal's Ctrl-C finds it
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
@@ -102,7 +120,7 @@ def test_signal_stops_the_stage_and_removes_partial_outputs(tmp_path, sig, tasks
 
 
 def test_workers_die_with_a_killed_parent(tmp_path):
-    proc, workers = _start(tmp_path)
+    proc, (_, *workers) = _start(tmp_path)
     proc.kill()  # SIGKILL: no handler runs in the stage itself
     proc.communicate(timeout=30)
     assert _gone(workers), "pool workers outlived their SIGKILLed parent"
@@ -112,6 +130,17 @@ def test_workers_die_with_a_killed_parent(tmp_path):
         (tmp / "new.txt").write_text("x")
     assert not list(tmp_path.glob(".out.tmp-*"))
     assert [p.name for p in (tmp_path / "out").iterdir()] == ["new.txt"]
+
+
+def test_stage_behind_a_shell_stops_when_its_launcher_is_killed(tmp_path):
+    # as when `kill <dvc pid>` meets a stage that dvc started through /bin/sh -c: the shell
+    # lives on, so the stage must notice its launcher's death itself
+    launcher, pids = _start(tmp_path, via_shell=True)
+    launcher.kill()
+    launcher.communicate(timeout=30)
+    assert _gone(pids, timeout=15), "the stage or its workers outlived the killed launcher"
+    assert (tmp_path / "out" / "old.txt").read_text() == "previous output"
+    assert not list(tmp_path.glob(".out.*")), "the stage did not unwind: partial output left"
 
 
 def test_interrupted_mlflow_run_ends_killed(tmp_path, monkeypatch):
