@@ -31,7 +31,7 @@ stages:
       - fogl/models/regressors.py
       - stages/validate.py
     params:
-      - seed
+      - seeds
       - r
       - algorithm
       - scenario
@@ -75,7 +75,6 @@ stages:
       - stages/generate.py
       - results/validated.txt
     params:
-      - seed
       - generate
     outs:
       - data/raw/synthetic-cornell
@@ -110,6 +109,8 @@ stages:
     # corrupt input file fails the stage without costing the previous prepared data
     outs:
       - data/prepared/cornell:
+          persist: true
+      - data/prepared/cornell-heldout:
           persist: true
       - data/prepared/jacquard:
           persist: true
@@ -185,7 +186,7 @@ stages:
       - results/validated.txt
       - data/prepared/cornell
     params:
-      - seed
+      - seeds
       - r
       - partition
     outs:
@@ -224,10 +225,11 @@ stages:
       - stages/focus_baseline.py
       - results/validated.txt
       - data/prepared/cornell
+      - data/prepared/cornell-heldout
       - data/prepared/jacquard
       - data/shards
     params: &focus_params
-      - seed
+      - seeds
       - r
       - algorithm
       - variant
@@ -246,7 +248,7 @@ stages:
       - pretrain
       - compute.torch_threads
     outs:
-      - results/focus/baseline.json
+      - results/focus/baseline
 
   step1:
     cmd: python stages/step1.py
@@ -278,6 +280,7 @@ stages:
       - stages/step1.py
       - results/validated.txt
       - data/prepared/cornell
+      - data/prepared/cornell-heldout
       - data/prepared/jacquard
       - data/shards
     params: *focus_params
@@ -314,6 +317,7 @@ stages:
       - stages/step2.py
       - results/validated.txt
       - data/prepared/cornell
+      - data/prepared/cornell-heldout
       - data/prepared/jacquard
       - data/shards
       - results/focus/step1
@@ -346,17 +350,19 @@ stages:
       - fogl/models
       - fogl/reporting/__init__.py
       - fogl/reporting/figures.py
+      - fogl/reporting/intervals.py
       - fogl/tracking.py
       - stages/ensemble.py
       - results/validated.txt
       - data/prepared/cornell
+      - data/prepared/cornell-heldout
       - data/prepared/jacquard
       - data/shards
-      - results/focus/baseline.json
+      - results/focus/baseline
       - results/focus/step1
       - results/focus/step2
     params:
-      - seed
+      - seeds
       - r
       - algorithm
       - variant
@@ -426,13 +432,15 @@ stages:
         - fogl/models/regressors.py
         - fogl/reporting/__init__.py
         - fogl/reporting/figures.py
+        - fogl/reporting/intervals.py
         - fogl/tracking.py
         - stages/cells.py
         - results/validated.txt
         - data/prepared/cornell
+        - data/prepared/cornell-heldout
         - data/prepared/jacquard
       params:
-        - seed
+        - seeds
         - prepare.size_px
         - partition
         - model
@@ -479,6 +487,8 @@ stages:
       - fogl/reporting/__init__.py
       - fogl/reporting/claims.py
       - fogl/reporting/figures.py
+      - fogl/reporting/intervals.py
+      - fogl/reporting/measurement.py
       - fogl/reporting/paper_tables.csv
       - fogl/reporting/summary.py
       - fogl/reporting/tables.py
@@ -489,6 +499,8 @@ stages:
       - results/cells/table4
       - results/cells/table5
       - results/cells/table6
+    params:
+      - seeds
     outs:
       - reports/tables:
           cache: false

@@ -1,6 +1,8 @@
 # Every knob of the pipeline. Stages read only their own sections (see dvc.yaml).
 
-seed: 0          # master seed: every random draw (Python, NumPy, torch, each robot) derives from it
+seeds: [0, 1, 2]  # every table cell and the focus experiment run once per seed; a seed deals the
+                  # partition (test set included) and draws the initial model and every training
+                  # step. Tables show the mean over the seeds with its 95% interval.
 
 # The focus experiment (dvc exp run -S r=0.75 ...): one base algorithm and FOGL on top of it.
 r: 1.0               # non-IID ratio (0 = IID, 1.0 = each robot holds only its category)
@@ -13,13 +15,17 @@ variant: fogl        # fogl | fogl-l (needs data on the server)
 data:
   # Cornell-layout folder the pipeline reads. The default is the synthetic benchmark written by the
   # generate stage; point it at a real Cornell folder (01..10/, z.txt) to use the real dataset.
+  # A <cornell_dir>/heldout folder (Cornell layout; the synthetic benchmark writes one) holds more
+  # views of its objects, scored with the test split; without one the test split is scored alone.
   cornell_dir: data/raw/synthetic-cornell
   jacquard_dir: data/raw/synthetic-jacquard
   category_map: ""          # CSV object_name,large_category,small_category; "" = shipped Table I map
   jacquard_depth: perfect   # perfect | stereo
 
 generate:
+  seed: 0                        # the synthetic benchmark drawn (objects, poses, renders)
   cornell_views_per_object: 4    # images per synthetic object instance (Cornell: ~3.7)
+  heldout_views_per_object: 5    # held-out test views per instance: 230 x 5 = 1150 images
   jacquard_objects: 100
   jacquard_scenes_per_object: 2
   workers: 2

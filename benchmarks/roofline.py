@@ -242,8 +242,8 @@ def cell_rates(settings: Settings, data: Datasets, quick: bool) -> list[dict]:
 
 
 def seed_compute() -> dict | None:
-    """Seconds the cells of the last `dvc repro` took (results/timing/<table>.json, or the
-    cells.json of a run that kept them there), summed per backbone family (GR-ConvNet, the
+    """Seconds one seed's cells of the last `dvc repro` took (results/timing/<table>.json, or
+    the cells.json of a run that kept them there), summed per backbone family (GR-ConvNet, the
     regressors); None if absent."""
     seconds = {}
     for f in sorted((ROOT / "results" / "cells").glob("*/cells.json")):
@@ -254,9 +254,11 @@ def seed_compute() -> dict | None:
         seconds |= json.loads(f.read_text())
     if not seconds:
         return None
+    # a run over several seeds keys its cells "<cell>|seed=<s>": one seed is the mean over them
+    n_seeds = len({cell.partition("|seed=")[2] for cell in seconds})
     out = {"grconvnet": 0.0, "regressors": 0.0}
     for cell, s in seconds.items():
-        out["grconvnet" if "|grconvnet|" in cell else "regressors"] += s
+        out["grconvnet" if "|grconvnet|" in cell else "regressors"] += s / n_seeds
     return out
 
 

@@ -101,12 +101,22 @@ class Params:
         return value
 
 
+HELDOUT_FOLDER = "heldout"
+
+
 @dataclass(frozen=True)
 class DataConfig:
     cornell_dir: Path
     jacquard_dir: Path
     category_map: Path | None
     jacquard_depth: str
+
+    @property
+    def heldout_dir(self) -> Path | None:
+        """``<cornell_dir>/heldout``, a Cornell-layout folder of more views of the Cornell set's
+        objects, scored with the test split; None where there is none (a real Cornell folder)."""
+        folder = self.cornell_dir / HELDOUT_FOLDER
+        return folder if folder.is_dir() else None
 
     @classmethod
     def from_params(cls, p: Params) -> DataConfig:
@@ -124,6 +134,7 @@ class DataConfig:
 class GenerateConfig:
     seed: int
     cornell_views_per_object: int
+    heldout_views_per_object: int
     jacquard_objects: int
     jacquard_scenes_per_object: int
     workers: int
@@ -132,8 +143,9 @@ class GenerateConfig:
     def from_params(cls, p: Params) -> GenerateConfig:
         g = p.section("generate")
         return cls(
-            p.get("seed", int, low=0),
+            g.get("seed", int, low=0),
             g.get("cornell_views_per_object", int, low=1),
+            g.get("heldout_views_per_object", int, low=1),
             g.get("jacquard_objects", int, low=1),
             g.get("jacquard_scenes_per_object", int, low=1),
             g.get("workers", int, low=1),
@@ -166,6 +178,17 @@ class PrepareConfig:
         )
 
 
+def run_seeds(p: Params) -> tuple[int, ...]:
+    """The top-level ``seeds``: every table cell and the focus experiment run once per seed (a
+    seed deals the partition and draws the initial model and every training step)."""
+    seeds = tuple(p.get_list("seeds", int))
+    if not seeds:
+        raise ConfigError(f"{p.source}: seeds = [] must name at least one seed")
+    if any(s < 0 for s in seeds) or len(set(seeds)) != len(seeds):
+        raise ConfigError(f"{p.source}: seeds = {list(seeds)} must be distinct integers >= 0")
+    return seeds
+
+
 def non_iid_ratio(p: Params) -> float:
     """The top-level ``r``: 0 = IID, 1 = every robot holds only its own category."""
     return p.get("r", float, low=0.0, high=1.0)
@@ -173,7 +196,8 @@ def non_iid_ratio(p: Params) -> float:
 
 @dataclass(frozen=True)
 class PartitionConfig:
-    """How the robots' shards are dealt (the non-IID ratio r is the run's, not the section's)."""
+    """How the robots' shards are dealt (the non-IID ratio r is the run's, not the section's;
+    ``seed`` is the first of ``seeds``, see :meth:`with_seed`)."""
 
     seed: int
     n_robots: int
@@ -196,7 +220,7 @@ class PartitionConfig:
                 f"{list(ROBOT_CATEGORIES)}"
             )
         return cls(
-            p.get("seed", int, low=0),
+            run_seeds(p)[0],
             s.get("n_robots", int, low=1),
             s.get("test_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),
             s.get("val_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),

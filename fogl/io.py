@@ -90,3 +90,8 @@ def read_json(path: str | os.PathLike):
         return json.loads(path.read_text())
     except json.JSONDecodeError as e:
         raise DataError(f"{path}: not valid JSON (line {e.lineno}: {e.msg})") from e
+
+
+def seed_path(root: Path, seed: int, suffix: str = "") -> Path:
+    """Where a stage run once per seed keeps one seed's output: ``<root>/seed-<s><suffix>``."""
+    return Path(root) / f"seed-{seed}{suffix}"

@@ -143,7 +143,6 @@ def _log_batch(
 def settings_params(settings) -> dict:
     t = settings.train
     return {
-        "seed": settings.seed,
         "rounds": settings.rounds,
         "local_epochs": t.epochs,
         "batch_size": t.batch_size,
@@ -197,17 +196,17 @@ def log_cell(
     exp_id = init_store()  # first: it sets the tracking URI the client resolves
     client = MlflowClient()
     spec = result.spec
-    tags = _tags(stage, {"cell": spec.label, **(extra_tags or {})})
+    tags = _tags(stage, {"cell": spec.label, "seed": str(spec.seed), **(extra_tags or {})})
     if "cell_digest" in tags:
         finished = _replace_attempts(client, exp_id, tags["cell_digest"])
         if finished is not None:
             return finished
-    with _mlflow_run(experiment_id=exp_id, run_name=spec.label, tags=tags) as run:
+    with _mlflow_run(experiment_id=exp_id, run_name=spec.run_label, tags=tags) as run:
         rid = run.info.run_id
         params = {
             f"cell.{k}": v
             for k, v in result.summary().items()
-            if k in ("method", "variant", "r", "scenario", "backbone", "init")
+            if k in ("method", "variant", "r", "scenario", "backbone", "init", "seed")
         }
         params.update(settings_params(settings))
         metrics = []

@@ -1,8 +1,8 @@
 """Stage `cells@<table>`: one table's cells (those no earlier table ran, see
-fogl.experiments.paper.sweep_groups) in a process pool (compute.workers processes, one torch
-thread each), each logged to MLflow.
+fogl.experiments.paper.sweep_groups), once per seed, in a process pool (compute.workers
+processes, one torch thread each), each run logged to MLflow.
 
-Reads: seed, partition, prepare.size_px, model, train, regressors, fedprox, distill, server, fogl,
+Reads: seeds, partition, prepare.size_px, model, train, regressors, fedprox, distill, server, fogl,
 pretrain, compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/,
 and each cell's wall time to results/timing/<table>.json (not a DVC output: the same params give
 the same bytes in the outputs)
@@ -21,6 +21,7 @@ from fogl.experiments.settings import Settings
 from fogl.io import atomic_dir, write_json
 
 CORNELL, JACQUARD = Path("data/prepared/cornell"), Path("data/prepared/jacquard")
+HELDOUT = Path("data/prepared/cornell-heldout")
 TIMING = Path("results/timing")
 
 
@@ -36,13 +37,13 @@ def read_params(p: Params) -> dict:
 
 def main() -> None:
     group = sys.argv[1]
-    groups = sweep_groups()
+    cfg = read_params(Params.load())
+    groups = sweep_groups(cfg["settings"].seeds)  # every cell once per seed
     if group not in groups:
         raise ConfigError(f"unknown cell group {group!r}; known: {', '.join(groups)}")
-    cfg = read_params(Params.load())
 
     # finished cells are kept across runs: a stopped or failed stage redoes only the rest
-    cache = CellCache(cfg["settings"], (CORNELL, JACQUARD), cfg["max_model_mb"])
+    cache = CellCache(cfg["settings"], (CORNELL, JACQUARD, HELDOUT), cfg["max_model_mb"])
 
     def on_result(result):
         if cfg["mlflow"]:
@@ -64,6 +65,7 @@ def main() -> None:
             str(JACQUARD),
             models_dir=str(models),
             max_model_mb=cfg["max_model_mb"],
+            heldout_dir=str(HELDOUT),
         )
         results = run_cells(groups[group], job, cfg["workers"], on_result, group, cache)
         records = [
@@ -71,14 +73,14 @@ def main() -> None:
             for r in results
         ]
         write_json(out / "cells.json", {"group": group, "cells": records})
-    write_json(TIMING / f"{group}.json", {r.spec.label: round(r.seconds, 1) for r in results})
+    write_json(TIMING / f"{group}.json", {r.spec.run_label: round(r.seconds, 1) for r in results})
     total = sum(r.seconds for r in results)
-    accuracies = ", ".join(
-        f"{r.spec.method}{'/' + r.spec.variant if r.spec.variant != 'none' else ''} "
-        f"{r.accuracy:.1f}%"
-        for r in results
+    seeds = cfg["settings"].seeds
+    mean = sum(r.accuracy for r in results) / len(results)
+    print(
+        f"cells@{group}: {len(results) // len(seeds)} cells x {len(seeds)} seeds, {total:.0f} s "
+        f"of compute, mean accuracy {mean:.1f}%"
     )
-    print(f"cells@{group}: {len(results)} cells, {total:.0f} s of compute; {accuracies}")
 
 
 if __name__ == "__main__":

@@ -1,12 +1,14 @@
-"""Stage `ensemble`: evaluate the FOGL output ensemble of the cluster models on the test set,
-compare with the base algorithm, write the focus metrics and plots, log both runs to MLflow.
+"""Stage `ensemble`: evaluate the FOGL output ensemble of the cluster models on the test set of
+each seed, compare with the base algorithm (the gain paired by seed: mean and 95% interval),
+write the focus metrics and plots, log both runs of every seed to MLflow.
 
-Reads: the focus params, the simulation sections and tracking.mlflow; data/shards and the
+Reads: seeds, the focus params, the simulation sections and tracking.mlflow; data/shards and the
 baseline, step1 and step2 outputs
 Writes: reports/metrics.json, reports/focus/curves.csv, reports/figures/focus_cross_evaluation.png
 """
 
 import csv
+import math
 from dataclasses import asdict, replace
 from pathlib import Path
 
@@ -14,18 +16,19 @@ import torch
 
 from fogl.cli import run
 from fogl.config import Params
-from fogl.experiments.focus import focus_run, focus_settings, load_step1
+from fogl.experiments.focus import focus_runs, focus_settings, load_step1
 from fogl.experiments.run import fogl_record
 from fogl.experiments.spec import CellResult
 from fogl.federated.evaluation import ensemble_accuracy
-from fogl.io import atomic_file, read_json, write_json
+from fogl.io import atomic_file, read_json, seed_path, write_json
 from fogl.method.fogl import FoglResult, cluster_agreement
 from fogl.models import build_model
 from fogl.models.ensemble import ensemble_from_states
 from fogl.reporting.figures import cross_evaluation_heatmap, profile_heatmap
+from fogl.reporting.intervals import mean_ci
 
 STEP1, STEP2 = Path("results/focus/step1"), Path("results/focus/step2")
-BASELINE = Path("results/focus/baseline.json")
+BASELINE = Path("results/focus/baseline")
 METRICS, CURVES = Path("reports/metrics.json"), Path("reports/focus/curves.csv")
 HEATMAP = Path("reports/figures/focus_cross_evaluation.png")
 
@@ -34,13 +37,13 @@ def read_params(p: Params):
     return (*focus_settings(p), p.section("tracking").get("mlflow", bool))
 
 
-def main() -> None:
-    spec, settings, mlflow = read_params(Params.load())
-    focus = focus_run(spec, settings)
-    env = focus.env
-    step1 = load_step1(STEP1)
-    step2 = read_json(STEP2 / "record.json")
-    files = [STEP2 / f"cluster{k}.pt" for k in range(len(step2["clusters"]))]
+def evaluate_seed(focus, mlflow: bool) -> tuple[dict, list[list], dict]:
+    """One seed's FOGL ensemble against its baseline: (metrics, curve rows (round, base, FOGL
+    accuracy), what the heatmap draws)."""
+    spec, env, seed = focus.spec, focus.env, focus.spec.seed
+    step1 = load_step1(seed_path(STEP1, seed))
+    step2 = read_json(seed_path(STEP2, seed) / "record.json")
+    files = [seed_path(STEP2, seed) / f"cluster{k}.pt" for k in range(len(step2["clusters"]))]
     states = [torch.load(f, weights_only=True) for f in files]
     history = [asdict(h) for h in step1.history] + step2["history"]
     res = FoglResult(
@@ -56,10 +59,10 @@ def main() -> None:
     record = fogl_record(env, res)
     fogl_acc = ensemble_accuracy(env.model, states, env.test, step2["weights"])
     result = CellResult.from_history(spec, fogl_acc, history, fogl=record)
-    base = read_json(BASELINE)
+    base = read_json(seed_path(BASELINE, seed, ".json"))
     names = record["dominant_categories"]
     metrics = {
-        "cell": spec.label,
+        "seed": seed,
         "fogl_accuracy": round(fogl_acc, 2),
         "base_accuracy": round(base["accuracy"], 2),
         "gain": round(fogl_acc - base["accuracy"], 2),
@@ -73,20 +76,8 @@ def main() -> None:
         "bytes_up": result.bytes_up,
         **{k: round(v, 3) for k, v in cluster_agreement(record["clusters"], names).items()},
     }
-    write_json(METRICS, metrics)
     base_by_round = {h["round"]: h["accuracy"] for h in base["history"]}
-    with atomic_file(CURVES) as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(["round", "base", "fogl"])
-        for h in history:
-            w.writerow([h["round"] + 1, base_by_round.get(h["round"]), h["accuracy"]])
-    last = step1.rounds[-1]
-    if last.matrix is not None:
-        title = f"{spec.label}: M at the last Step-1 round"
-        cross_evaluation_heatmap(last.matrix, last.labels, names, HEATMAP, title=title)
-    else:  # FOGL-l exchanges no models: draw the auxiliary profiles it clustered on
-        title = f"{spec.label}: auxiliary profiles, last Step-1 round"
-        profile_heatmap(last.aux_profile, last.labels, names, HEATMAP, title=title)
+    curve = [[h["round"] + 1, base_by_round.get(h["round"]), h["accuracy"]] for h in history]
     if mlflow:
         from fogl.tracking import log_cell
 
@@ -105,11 +96,47 @@ def main() -> None:
             replace(spec, variant="none"), base["accuracy"], base["history"]
         )
         log_cell(base_result, focus.settings, stage="baseline", extra_tags={"focus": "baseline"})
+    return metrics, curve, {"step1": step1, "names": names}
+
+
+def main() -> None:
+    spec, settings, mlflow = read_params(Params.load())
+    per_seed, curves, first = [], [], None
+    for focus in focus_runs(spec, settings):
+        metrics, curve, drawn = evaluate_seed(focus, mlflow)
+        per_seed.append(metrics)
+        curves += curve
+        first = first or drawn
+    summary = {"cell": spec.label, "seeds": list(settings.seeds)}
+    ivs = {k: mean_ci(m[k] for m in per_seed) for k in ("fogl_accuracy", "base_accuracy", "gain")}
+    for key, iv in ivs.items():  # the gain is paired: both runs of a seed share its partition
+        summary[key] = {"mean": round(iv.mean, 2), "ci95": _rounded(iv.half_width)}
+    for key in ("step1_rounds", "n_clusters", "n_eliminated"):
+        summary[key] = round(mean_ci(m[key] for m in per_seed).mean, 2)
+    write_json(METRICS, summary | {"per_seed": per_seed})
+    with atomic_file(CURVES) as f:  # the mean over the seeds per round
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["round", "base", "fogl"])
+        for t in sorted({row[0] for row in curves}):
+            at = [row for row in curves if row[0] == t]
+            w.writerow([t, *(_rounded(mean_ci(row[k] for row in at).mean) for k in (1, 2))])
+    last = first["step1"].rounds[-1]
+    where = f"{spec.label} seed {settings.seeds[0]}"
+    if last.matrix is not None:
+        title = f"{where}: M at the last Step-1 round"
+        cross_evaluation_heatmap(last.matrix, last.labels, first["names"], HEATMAP, title=title)
+    else:  # FOGL-l exchanges no models: draw the auxiliary profiles it clustered on
+        title = f"{where}: auxiliary profiles, last Step-1 round"
+        profile_heatmap(last.aux_profile, last.labels, first["names"], HEATMAP, title=title)
     print(
-        f"ensemble: {spec.label} {fogl_acc:.2f}% vs base {base['accuracy']:.2f}% "
-        f"({metrics['n_clusters']} clusters, "
-        f"{metrics['n_eliminated']} eliminated, Step 1 {metrics['step1_rounds']} rounds)"
+        f"ensemble: {spec.label} over {len(per_seed)} seeds: FOGL "
+        f"{summary['fogl_accuracy']['mean']:.2f}% vs base {summary['base_accuracy']['mean']:.2f}%,"
+        f" gain {ivs['gain'].text()} points (95% CI, paired by seed)"
     )
+
+
+def _rounded(x: float) -> float | None:
+    return None if math.isnan(x) else round(x, 2)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,8 @@
-"""Stage `baseline`: the focus experiment's base algorithm X alone (the comparison for FOGL-X).
+"""Stage `baseline`: the focus experiment's base algorithm X alone (the comparison for FOGL-X),
+once per seed.
 
-Reads: the top-level focus params (r, algorithm, variant, scenario, backbone, init) and the
-simulation sections; data/shards   Writes: results/focus/baseline.json
+Reads: seeds, the top-level focus params (r, algorithm, variant, scenario, backbone, init) and
+the simulation sections; data/shards   Writes: results/focus/baseline/seed-<s>.json
 """
 
 from dataclasses import asdict, replace
@@ -9,11 +10,11 @@ from pathlib import Path
 
 from fogl.cli import progress, run
 from fogl.config import Params
-from fogl.experiments.focus import focus_run, focus_settings
+from fogl.experiments.focus import focus_runs, focus_settings
 from fogl.federated.loop import run_rounds
-from fogl.io import write_json
+from fogl.io import atomic_dir, seed_path, write_json
 
-OUT = Path("results/focus/baseline.json")
+OUT = Path("results/focus/baseline")
 
 
 def read_params(p: Params):
@@ -22,16 +23,26 @@ def read_params(p: Params):
 
 def main() -> None:
     spec, settings = read_params(Params.load())
-    focus = focus_run(replace(spec, variant="none"), settings)
-    res = run_rounds(
-        focus.strategy, focus.env, focus.start, focus.schedule, progress=progress(spec.method)
+    finals = []
+    with atomic_dir(OUT) as tmp:
+        for focus in focus_runs(replace(spec, variant="none"), settings):
+            desc = f"{spec.method} seed {focus.spec.seed}"
+            res = run_rounds(
+                focus.strategy, focus.env, focus.start, focus.schedule, progress=progress(desc)
+            )
+            finals.append(res.history[-1].accuracy)
+            write_json(
+                seed_path(tmp, focus.spec.seed, ".json"),
+                {
+                    "cell": focus.spec.run_label,
+                    "accuracy": finals[-1],
+                    "history": [asdict(h) for h in res.history],
+                },
+            )
+    print(
+        f"baseline: {replace(spec, variant='none').label} after {settings.rounds} rounds, seeds "
+        f"{list(settings.seeds)}: " + ", ".join(f"{a:.2f}%" for a in finals)
     )
-    final = res.history[-1].accuracy
-    write_json(
-        OUT,
-        {"cell": focus.spec.label, "accuracy": final, "history": [asdict(h) for h in res.history]},
-    )
-    print(f"baseline: {focus.spec.label} {final:.2f}% after {focus.schedule.rounds} rounds")
 
 
 if __name__ == "__main__":

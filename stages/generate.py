@@ -1,16 +1,18 @@
-"""Stage `generate`: render the synthetic Cornell- and Jacquard-layout datasets.
+"""Stage `generate`: render the synthetic Cornell- and Jacquard-layout datasets, and the held-out
+views of the Cornell set's objects.
 
-Reads: seed, generate.*   Writes: data/raw/synthetic-cornell/, data/raw/synthetic-jacquard/
-(their contact sheet is the data_report stage's).
+Reads: generate.*   Writes: data/raw/synthetic-cornell/ (the held-out views in its heldout/),
+data/raw/synthetic-jacquard/ (their contact sheet is the data_report stage's).
 """
 
 from pathlib import Path
 
 from fogl.cli import progress, run
-from fogl.config import GenerateConfig, Params
+from fogl.config import HELDOUT_FOLDER, GenerateConfig, Params
 from fogl.data.synthetic import (
     directory_size_bytes,
     write_synthetic_cornell,
+    write_synthetic_heldout,
     write_synthetic_jacquard,
 )
 from fogl.io import atomic_dir
@@ -33,6 +35,14 @@ def main() -> None:
             cfg.workers,
             progress("render cornell", "img"),
         )
+        heldout = write_synthetic_heldout(
+            tmp / HELDOUT_FOLDER,
+            cfg.seed,
+            cfg.cornell_views_per_object,
+            cfg.heldout_views_per_object,
+            cfg.workers,
+            progress("render held-out views", "img"),
+        )
     with atomic_dir(JACQUARD_OUT) as tmp:
         n_jacquard = write_synthetic_jacquard(
             tmp,
@@ -44,8 +54,8 @@ def main() -> None:
         )
     mb = (directory_size_bytes(CORNELL_OUT) + directory_size_bytes(JACQUARD_OUT)) / 1e6
     print(
-        f"generate: 885 Cornell-layout images, {n_jacquard} Jacquard-layout scenes, {mb:.1f} MB "
-        "on disk"
+        f"generate: 885 Cornell-layout images, {len(heldout)} held-out views of their objects, "
+        f"{n_jacquard} Jacquard-layout scenes, {mb:.1f} MB on disk"
     )
 
 

@@ -1,50 +1,54 @@
-"""Stage `partition`: test set, server auxiliary set and non-IID robot shards for the focus ratio r.
+"""Stage `partition`: test set, server auxiliary set and non-IID robot shards for the focus ratio r,
+one partition per seed.
 
-Reads: seed, r, partition.*   Writes: data/shards/shards.json, data/shards/stats.csv
+Reads: seeds, r, partition.*   Writes: data/shards/seed-<s>/shards.json, .../stats.csv
 """
 
 import csv
 from pathlib import Path
 
 from fogl.cli import run
-from fogl.config import Params, PartitionConfig, non_iid_ratio
+from fogl.config import Params, PartitionConfig, non_iid_ratio, run_seeds
 from fogl.data.partition import make_partition, shard_statistics
 from fogl.data.prepared import load_prepared
-from fogl.io import atomic_dir, write_json
+from fogl.io import atomic_dir, seed_path, write_json
 
 PREPARED = Path("data/prepared/cornell")
 OUT = Path("data/shards")
 
 
-def read_params(p: Params) -> tuple[PartitionConfig, float]:
-    return PartitionConfig.from_params(p), non_iid_ratio(p)
+def read_params(p: Params) -> tuple[PartitionConfig, float, tuple[int, ...]]:
+    return PartitionConfig.from_params(p), non_iid_ratio(p), run_seeds(p)
 
 
 def main() -> None:
-    cfg, r = read_params(Params.load())
+    cfg, r, seeds = read_params(Params.load())
     categories = load_prepared(PREPARED).categories
-    partition = make_partition(
-        categories,
-        cfg.n_robots,
-        cfg.robot_categories,
-        r,
-        cfg.test_fraction,
-        cfg.val_fraction,
-        cfg.seed,
-    )
-    stats = shard_statistics(partition, categories)
     with atomic_dir(OUT) as tmp:
-        write_json(tmp / "shards.json", partition)
-        with (tmp / "stats.csv").open("w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=list(stats[0]), lineterminator="\n")
-            writer.writeheader()
-            writer.writerows(stats)
+        for seed in seeds:
+            partition = make_partition(
+                categories,
+                cfg.n_robots,
+                cfg.robot_categories,
+                r,
+                cfg.test_fraction,
+                cfg.val_fraction,
+                seed,
+            )
+            stats = shard_statistics(partition, categories)
+            out = seed_path(tmp, seed)
+            out.mkdir()
+            write_json(out / "shards.json", partition)
+            with (out / "stats.csv").open("w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=list(stats[0]), lineterminator="\n")
+                writer.writeheader()
+                writer.writerows(stats)
     sizes = [s["n_train"] + s["n_validation"] for s in stats]
     share = sum(s["dominant_share"] for s in stats) / len(stats)
     print(
-        f"partition: r={r}, {len(stats)} robots holding {min(sizes)}-{max(sizes)} images (mean "
-        f"dominant share {share:.2f}), test {len(partition['test'])}, auxiliary "
-        f"{len(partition['auxiliary'])}"
+        f"partition: r={r}, seeds {list(seeds)}; seed {seeds[-1]}: {len(stats)} robots holding "
+        f"{min(sizes)}-{max(sizes)} images (mean dominant share {share:.2f}), test "
+        f"{len(partition['test'])}, auxiliary {len(partition['auxiliary'])}"
     )
 
 

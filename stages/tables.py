@@ -1,92 +1,112 @@
 """Stage `tables`: Tables II-VI from the cell results, in the paper's row and column order, and
-the side-by-side with the paper (values and qualitative claims).
+the side-by-side with the paper (values and qualitative claims), every entry the mean over the
+seeds with its 95% interval and every claim a verdict on a paired interval.
 
-Reads: no params; results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
+Reads: seeds; results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
 reports/tables/paper_vs_ours.md, reports/tables/claims.{json,md}, reports/tables/fogl_summary.md,
 reports/tables/learning_curves.png
 """
 
 import csv
 import json
+from collections import Counter
 from pathlib import Path
 
 from fogl.cli import run
+from fogl.config import Params, run_seeds
 from fogl.errors import DataError
 from fogl.experiments.paper import TABLES, sweep_groups
 from fogl.io import atomic_dir, write_json
-from fogl.reporting.claims import check_claims
+from fogl.reporting.claims import check_claims, render_claims
 from fogl.reporting.summary import baseline_curves, fogl_summary
 from fogl.reporting.tables import (
+    CI_NOTE,
     load_paper,
     render_csv_rows,
     render_latex,
     render_markdown,
     render_side_by_side,
+    seed_values,
     table_values,
+    test_set_note,
 )
 
 RESULTS = Path("results/cells")
 OUT = Path("reports/tables")
 
 
-def load_cells() -> dict[str, dict]:
-    cells = {}
-    for group in sweep_groups():
+def load_cells(seeds: tuple[int, ...]) -> dict[str, list[dict]]:
+    """Cell label -> its records, one per seed in ``seeds`` order."""
+    runs: dict[tuple[str, int], dict] = {}
+    groups = sweep_groups(seeds)
+    for group in groups:
         f = RESULTS / group / "cells.json"
         if not f.is_file():
             raise DataError(f"{f}: missing (run the cells@{group} stage)")
         for cell in json.loads(f.read_text())["cells"]:
-            cells[cell["cell"]] = cell
+            runs[(cell["cell"], cell["seed"])] = cell
+    cells: dict[str, list[dict]] = {}
+    for spec in (s for specs in groups.values() for s in specs):
+        if (spec.label, spec.seed) not in runs:
+            raise DataError(f"{RESULTS}: no result of {spec.run_label} (rerun the cells stages)")
+        cells.setdefault(spec.label, []).append(runs[(spec.label, spec.seed)])
     return cells
 
 
-def read_params(p) -> None:
-    """The tables read no params: everything comes from the cell records."""
+def read_params(p) -> tuple[int, ...]:
+    return run_seeds(p)
 
 
 def main() -> None:
-    cells = load_cells()
-    accuracy = {label: cell["accuracy"] for label, cell in cells.items()}
+    seeds = read_params(Params.load())
+    cells = load_cells(seeds)
+    accuracy = {label: [r["accuracy"] for r in runs] for label, runs in cells.items()}
     paper = load_paper()
+    note = test_set_note({r["n_test"] for runs in cells.values() for r in runs})
     ours = {}
     with atomic_dir(OUT) as tmp:
         side = [
             "# Paper versus ours",
             "",
             "Grasp accuracy (%), ours / paper. Ours: the synthetic Cornell-format benchmark at "
-            "the default scale (see the README).",
+            f"the default scale (see the README), {CI_NOTE} ({len(seeds)} seeds: "
+            f"{', '.join(map(str, seeds))}). {note}",
             "",
         ]
         for table in TABLES:
             values = table_values(table, accuracy)
-            for row, vals in zip(table.rows, values):
-                for column, v in zip(table.columns, vals):
-                    ours[(table.number, row, column.name)] = v
-            (tmp / f"table{table.number}.md").write_text(render_markdown(table, values))
+            (tmp / f"table{table.number}.md").write_text(render_markdown(table, values, note))
             (tmp / f"table{table.number}.tex").write_text(render_latex(table, values))
             with (tmp / f"table{table.number}.csv").open("w", newline="") as f:
                 csv.writer(f, lineterminator="\n").writerows(render_csv_rows(table, values))
             side.append(render_side_by_side(table, values, paper))
+        for k, seed in enumerate(seeds):  # each seed's own tables: the claims pair within a seed
+            ours[seed] = seed_values(TABLES, {label: acc[k] for label, acc in accuracy.items()})
         claims = check_claims(paper, ours)
-        checked = ["| claim | paper | ours | holds here |", "|---|---|---|---|"]
-        for c in claims:
-            verdict = (
-                "n/a" if c["holds_in_ours"] is None else ("yes" if c["holds_in_ours"] else "no")
-            )
-            checked.append(f"| {c['claim']} | {c['paper']:.2f} | {c['ours']:.2f} | {verdict} |")
+        checked = render_claims(claims)
         (tmp / "paper_vs_ours.md").write_text(
             "\n".join(side + ["## The paper's claims, checked", ""] + checked) + "\n"
         )
         (tmp / "claims.md").write_text(
-            "# The paper's claims, checked\n\n" + "\n".join(checked) + "\n"
+            "# The paper's claims, checked\n\n"
+            f"Each statistic is computed per seed from that seed's tables, so every difference "
+            f"in it is paired (the same partition, start model and test images); ours is the "
+            f"mean over {len(seeds)} seeds ± the half-width of its 95% interval (Student t). "
+            "*holds*: the interval lies on the paper's side of the threshold; *contradicted*: "
+            f"on the other side; *inconclusive*: it straddles the threshold. {note}\n\n"
+            + "\n".join(checked)
+            + "\n"
         )
         write_json(tmp / "claims.json", claims)
         (tmp / "fogl_summary.md").write_text(fogl_summary(cells))
         baseline_curves(cells, tmp / "learning_curves.png")
-    held = sum(bool(c["holds_in_ours"]) for c in claims)
+    verdicts = Counter(c["verdict"] for c in claims if not c["aa_check"])
+    aa = all(c["aa_passed"] for c in claims if c["aa_check"])
     print(
-        f"tables: Tables II-VI from {len(accuracy)} cells; {held} of {len(claims)} of the paper's "
-        "claims hold here"
+        f"tables: Tables II-VI from {len(accuracy)} cells x {len(seeds)} seeds; of "
+        f"{sum(verdicts.values())} claims {verdicts['holds']} hold, {verdicts['contradicted']} "
+        f"are contradicted, {verdicts['inconclusive']} inconclusive; A/A check "
+        f"{'inconclusive, as it must be' if aa else 'FAILED'}"
     )
 
 

@@ -3,6 +3,7 @@ the same records and model bytes as an uninterrupted one; the cache never serves
 changed params, data or code."""
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -96,7 +97,7 @@ def test_cache_misses_on_changed_params_data_or_code(tmp_path, prepared_dir):
     assert kept is not None and kept.accuracy == 50.0 and kept.seconds == 1.5
     assert cache().load(SPECS[1], None) is None  # another cell
     assert cache(**{"train.lr": 0.003}).load(spec, None) is None  # a param
-    assert cache(**{"seed": 1}).load(spec, None) is None
+    assert cache().load(replace(spec, seed=1), None) is None  # another seed
     (data / "rgb.npy").write_bytes(b"\x00\x02")  # the data
     assert cache().load(spec, None) is None
     (data / "rgb.npy").write_bytes(b"\x00\x01")

@@ -2,7 +2,9 @@
 
 from pathlib import Path
 
+import numpy as np
 import pytest
+import torch
 
 from fogl.experiments import CellSpec, Datasets, run_cell
 from fogl.experiments.settings import Settings
@@ -98,3 +100,31 @@ def test_bad_overrides_fail_before_the_pool_starts(tmp_path):
     with pytest.raises(ConfigError, match="train.batch_size"):
         job = PoolJob(str(PARAMS), str(tmp_path), overrides=(("train.batch_size", 1),))
         run_cells([CellSpec("fedavg", 1.0)] * 2, job, workers=2)
+
+
+def test_a_seed_deals_its_own_partition_and_start(world):
+    from fogl.experiments import build_run
+
+    settings, data = world
+    a, b = (build_run(CellSpec("fedavg", 0.5, seed=s), settings, data) for s in (0, 1))
+    assert a.settings.seed == 0 and b.settings.seed == 1
+    assert not np.array_equal(a.env.test.rows, b.env.test.rows)  # another test split
+    assert any(not torch.equal(a.start[k], b.start[k]) for k in a.start)  # another start
+    same = build_run(CellSpec("fedavg", 0.5, seed=1), settings, data)
+    assert np.array_equal(same.env.test.rows, b.env.test.rows)
+
+
+def test_heldout_views_join_the_test_split(world):
+    from fogl.experiments import build_run
+
+    settings, data = world
+    heldout = tiny_prepared(per_category=2, seed=7)
+    alone = build_run(CellSpec("fedavg", 1.0), settings, data)
+    both = build_run(
+        CellSpec("fedavg", 1.0), settings, Datasets(data.cornell, data.cornell, heldout)
+    )
+    assert len(both.env.test) == len(alone.env.test) + len(heldout)
+    torch.testing.assert_close(both.env.test.inputs[: len(alone.env.test)], alone.env.test.inputs)
+    # the robots' data is the same
+    for r, s in zip(alone.env.robots, both.env.robots):
+        assert np.array_equal(r.train_data.rows, s.train_data.rows)

@@ -1,10 +1,10 @@
 import pytest
 
-from fogl.config import Params, PartitionConfig, PrepareConfig, non_iid_ratio
+from fogl.config import Params, PartitionConfig, PrepareConfig, non_iid_ratio, run_seeds
 from fogl.errors import ConfigError
 
 BASE = {
-    "seed": 0,
+    "seeds": [0, 1, 2],
     "r": 0.5,
     "partition": {"n_robots": 20, "test_fraction": 0.2, "val_fraction": 0.1},
     "prepare": {"size_px": 32, "cornell_crop_px": 240, "jacquard_crop_px": 512},
@@ -49,8 +49,28 @@ def test_bad_values_name_the_key(path, value, message):
         PartitionConfig.from_params(p), non_iid_ratio(p)
 
 
+@pytest.mark.parametrize(
+    "seeds, message",
+    [
+        ([], r"seeds = \[\] must name at least one seed"),
+        ([0, 0], r"seeds = \[0, 0\] must be distinct integers >= 0"),
+        ([-1], r"seeds = \[-1\] must be distinct"),
+        ([0, "1"], r"seeds\[1\] = '1' must be of type int"),
+        (3, r"seeds = 3 must be of type list"),
+    ],
+)
+def test_bad_seeds_name_the_key(seeds, message):
+    with pytest.raises(ConfigError, match=message):
+        run_seeds(Params({**BASE, "seeds": seeds}))
+
+
+def test_partition_deals_with_the_first_seed():
+    assert run_seeds(Params(BASE)) == (0, 1, 2)
+    assert PartitionConfig.from_params(Params({**BASE, "seeds": [5, 1]})).seed == 5
+
+
 def test_missing_key_and_section():
-    d = {"seed": 0}
+    d = {"seeds": [0]}
     with pytest.raises(ConfigError, match="missing section prepare"):
         PrepareConfig.from_params(Params(d))
     with pytest.raises(ConfigError, match="missing key prepare.size_px"):

@@ -50,9 +50,13 @@ def _processes_in(repo: Path) -> list[int]:
     return pids
 
 
+# one seed: the faults are about stopping, resuming and bad input, not about the statistics
+FAULTS_PIPELINE = {**TINY_PIPELINE, "seeds": [0]}
+
+
 @pytest.fixture(scope="module")
 def repo(tmp_path_factory):
-    repo = make_repo_copy(tmp_path_factory.mktemp("faults") / "repo", TINY_PIPELINE)
+    repo = make_repo_copy(tmp_path_factory.mktemp("faults") / "repo", FAULTS_PIPELINE)
     run(["dvc", "repro", "cells@table2", "partition", "data_report"], repo, timeout=1500)
     return repo
 

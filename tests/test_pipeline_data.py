@@ -25,15 +25,19 @@ def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
     table = (repo / "reports" / "recategorisation.md").read_text()
     assert "885 images" in table and "(paper" not in table  # Table I counts reproduced
     assert (repo / "reports" / "figures" / "synthetic_contact_sheet.png").stat().st_size > 10_000
-    shards = json.loads((repo / "data" / "shards" / "shards.json").read_text())
+    shards_dir = repo / "data" / "shards"
+    assert sorted(p.name for p in shards_dir.iterdir()) == ["seed-0", "seed-1", "seed-2"]
+    shards = json.loads((shards_dir / "seed-0" / "shards.json").read_text())
     assert len(shards["robots"]) == 20 and len(shards["auxiliary"]) == 168
-    with (repo / "data" / "shards" / "stats.csv").open() as f:
+    other = json.loads((shards_dir / "seed-1" / "shards.json").read_text())
+    assert other["test"] != shards["test"] and len(other["test"]) == len(shards["test"])
+    with (shards_dir / "seed-0" / "stats.csv").open() as f:
         stats = list(csv.DictReader(f))
     assert all(float(s["dominant_share"]) == 1.0 for s in stats)  # default r = 1.0
-    first = {f.name: f.read_bytes() for f in (repo / "data" / "shards").iterdir()}
+    first = {f: f.read_bytes() for f in sorted(shards_dir.rglob("*")) if f.is_file()}
     prepared = (repo / "data" / "prepared" / "cornell" / "rgb.npy").read_bytes()
     run(["dvc", "repro", "--force", "prepare", "partition", "--single-item"], repo)
-    assert {f.name: f.read_bytes() for f in (repo / "data" / "shards").iterdir()} == first
+    assert {f: f.read_bytes() for f in sorted(shards_dir.rglob("*")) if f.is_file()} == first
     assert (repo / "data" / "prepared" / "cornell" / "rgb.npy").read_bytes() == prepared
 
 
@@ -84,7 +88,7 @@ def test_data_stages_on_a_real_cornell_layout_folder(tmp_path, fixtures):
     assert not (repo / "data" / "raw").exists()
     table = (repo / "reports" / "recategorisation.md").read_text()
     assert "cup&bowl 10 (paper 44)" in table and "others 3 (paper 133)" in table
-    shards = json.loads((repo / "data" / "shards" / "shards.json").read_text())
+    shards = json.loads((repo / "data" / "shards" / "seed-0" / "shards.json").read_text())
     assert len(shards["robots"]) == 4 and len(shards["auxiliary"]) == 3
     meta = json.loads((repo / "data" / "prepared" / "jacquard" / "meta.json").read_text())
     assert meta["images"] == 4  # the real Jacquard samples

@@ -15,7 +15,14 @@ from .e2e import make_repo_copy, run, stage_env
 pytestmark = pytest.mark.slow
 
 TINY_PIPELINE = {
-    "generate": {"jacquard_objects": 3, "jacquard_scenes_per_object": 1},
+    # one seed for the sweep (the tables over several seeds: tests/test_tables_stage.py); the
+    # focus path runs two below
+    "seeds": [0],
+    "generate": {
+        "jacquard_objects": 3,
+        "jacquard_scenes_per_object": 1,
+        "heldout_views_per_object": 1,
+    },
     "prepare": {"size_px": 16},
     "partition": {"n_robots": 3},
     "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
@@ -34,43 +41,44 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         subprocess.run(["rm", "-rf", str(repo / stale)], check=True)
     run(["dvc", "repro"], repo, timeout=1500)
 
-    # the five tables, in the paper's layout
+    # the five tables, in the paper's layout (long CSV: mean, ci95, n_seeds)
     for table in TABLES:
         with (repo / "reports" / "tables" / f"table{table.number}.csv").open() as f:
-            rows = list(csv.reader(f))
-        assert rows[0] == ["algorithm", *[c.name for c in table.columns]]
-        assert [r[0] for r in rows[1:]] == list(table.rows)
-        for row in rows[1:]:
-            for value in row[1:]:
-                assert value == "-" or 0.0 <= float(value) <= 100.0
-        assert (
-            (repo / "reports" / "tables" / f"table{table.number}.tex")
-            .read_text()
-            .startswith("\\begin{table}")
-        )
-        assert (
-            "| Algorithm |" in (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
-        )
+            rows = list(csv.DictReader(f))
+        assert [(r["algorithm"], r["column"]) for r in rows] == [
+            (row, c.name) for row in table.rows for c in table.columns
+        ]
+        for r in rows:
+            if r["mean"] == "-":
+                assert r["n_seeds"] == "0"
+                continue
+            assert 0.0 <= float(r["mean"]) <= 100.0 and r["n_seeds"] == "1" and r["ci95"] == ""
+        tex = (repo / "reports" / "tables" / f"table{table.number}.tex").read_text()
+        assert tex.startswith("\\begin{table}")
+        md = (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
+        assert "| Algorithm |" in md and "test images" in md
+    claims = json.loads((repo / "reports" / "tables" / "claims.json").read_text())
+    assert all(c["n_seeds"] == 1 for c in claims)
+    assert {c["verdict"] for c in claims} == {"inconclusive"}  # one seed decides nothing
+    assert [c["aa_check"] for c in claims].count(True) == 1
     # the DVC outputs hold no wall times (same params, same bytes); those go beside them
     for table in ("table2", "table3"):
         records = json.loads((repo / "results" / "cells" / table / "cells.json").read_text())
         assert records["cells"] and all("seconds" not in c for c in records["cells"])
         timing = json.loads((repo / "results" / "timing" / f"{table}.json").read_text())
-        assert set(timing) == {c["cell"] for c in records["cells"]}
+        assert set(timing) == {f"{c['cell']}|seed={c['seed']}" for c in records["cells"]}
+        # every run is scored on the split's test images and the held-out views
+        n_test = {c["n_test"] for c in records["cells"]}
+        assert len(n_test) == 1 and n_test.pop() > 230
     side = (repo / "reports" / "tables" / "paper_vs_ours.md").read_text()
     assert "The paper's claims, checked" in side and "92.16" in side
     assert "| fogl-fedavg r=1 |" in (repo / "reports" / "tables" / "fogl_summary.md").read_text()
     assert (repo / "reports" / "tables" / "learning_curves.png").stat().st_size > 0
     metrics = json.loads((repo / "reports" / "metrics.json").read_text())
-    for key in (
-        "fogl_accuracy",
-        "base_accuracy",
-        "step1_rounds",
-        "n_clusters",
-        "eliminated",
-        "ari_category",
-    ):
-        assert key in metrics
+    assert metrics["seeds"] == [0] and len(metrics["per_seed"]) == 1
+    assert metrics["gain"]["ci95"] is None  # no interval from one seed
+    for key in ("step1_rounds", "n_clusters", "eliminated", "ari_category"):
+        assert key in metrics["per_seed"][0]
 
     # a variant reruns only the focus path
     out = run(["dvc", "exp", "run", "-S", "r=0.75"], repo, timeout=900).stdout
@@ -78,6 +86,19 @@ def test_tiny_pipeline_end_to_end(tmp_path):
     assert "Running stage 'cells@" not in out and "Running stage 'tables'" not in out
     shown = json.loads(run(["dvc", "exp", "show", "--json"], repo).stdout)
     assert "0.75" in json.dumps(shown)
+
+    # the focus experiment over two seeds: the gain's interval, paired by seed
+    run(["dvc", "exp", "run", "ensemble", "-S", "seeds=[0,1]"], repo, timeout=900)
+    metrics = json.loads((repo / "reports" / "metrics.json").read_text())
+    assert metrics["seeds"] == [0, 1] and [m["seed"] for m in metrics["per_seed"]] == [0, 1]
+    for key in ("fogl_accuracy", "base_accuracy", "gain"):
+        assert set(metrics[key]) == {"mean", "ci95"} and metrics[key]["ci95"] >= 0.0
+    gains = [m["fogl_accuracy"] - m["base_accuracy"] for m in metrics["per_seed"]]
+    assert metrics["gain"]["mean"] == pytest.approx(sum(gains) / 2, abs=0.011)
+    assert sorted(p.name for p in (repo / "results" / "focus" / "step2").iterdir()) == [
+        "seed-0",
+        "seed-1",
+    ]
 
     # MLflow: a real server over the store, read through its REST API
     with served_store(repo / "mlflow.db", cwd=repo, env=stage_env(repo)) as base:

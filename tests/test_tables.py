@@ -1,10 +1,11 @@
 """Table layout, cell sharing, rendering, and the claim checks (known answers from the paper)."""
 
+import numpy as np
 import pytest
 
 from fogl.experiments.paper import TABLES, cell_for, sweep_groups
 from fogl.reporting.claims import check_claims
-from fogl.reporting.tables import load_paper, render_csv_rows, table_values
+from fogl.reporting.tables import load_paper, render_csv_rows, render_markdown, table_values
 
 
 def test_230_unique_cells_in_one_group_per_table():
@@ -13,6 +14,16 @@ def test_230_unique_cells_in_one_group_per_table():
     assert [len(g) for g in groups.values()] == [36, 60, 60, 36, 38]
     cells = [c for g in groups.values() for c in g]
     assert len(cells) == len(set(cells)) == 230
+
+
+def test_every_cell_runs_once_per_seed():
+    one, three = sweep_groups((0,)), sweep_groups((0, 1, 2))
+    for group, cells in three.items():
+        assert len(cells) == 3 * len(one[group])
+        assert {(c.label, c.seed) for c in cells} == {
+            (c.label, s) for c in one[group] for s in (0, 1, 2)
+        }
+    assert len({c.run_label for g in three.values() for c in g}) == 690
 
 
 def test_shared_cells_are_the_same_run():
@@ -37,20 +48,33 @@ def test_shared_cells_are_the_same_run():
     )
 
 
-def test_csv_layout_matches_the_paper():
+def test_csv_layout_is_long_with_mean_ci_and_seeds():
     t5 = TABLES[3]
-    rows = render_csv_rows(t5, table_values(t5, {}))
-    assert rows[0] == [
-        "algorithm",
-        "scratch/IID",
-        "scratch/r=1.0",
-        "cornell/IID",
-        "cornell/r=1.0",
-        "jacquard/IID",
-        "jacquard/r=1.0",
+    labels = {
+        cell_for(t5, row, c).label: [50.0, 52.0, 55.0]
+        for row in t5.rows
+        for c in t5.columns
+        if cell_for(t5, row, c) is not None
+    }
+    rows = render_csv_rows(t5, table_values(t5, labels))
+    assert rows[0] == ["algorithm", "column", "mean", "ci95", "n_seeds"]
+    assert [r[:2] for r in rows[1:7]] == [
+        ["FedAvg", c]
+        for c in (
+            "scratch/IID",
+            "scratch/r=1.0",
+            "cornell/IID",
+            "cornell/r=1.0",
+            "jacquard/IID",
+            "jacquard/r=1.0",
+        )
     ]
-    assert rows[3][:3] == ["FedDfusion", "-", "-"]
-    assert [r[0] for r in render_csv_rows(TABLES[0], table_values(TABLES[0], {}))[1:]] == [
+    # mean 52.33, s = 2.517, half-width t(0.975, 2) * s / sqrt(3) = 4.303 * 1.453 = 6.25
+    assert rows[1][2:] == ["52.33", "6.25", "3"]
+    assert ["FedDfusion", "scratch/IID", "-", "", "0"] in rows  # "-" in the paper
+    one_seed = render_csv_rows(t5, table_values(t5, {k: v[:1] for k, v in labels.items()}))
+    assert one_seed[1][2:] == ["50.00", "", "1"]  # no interval from one seed
+    assert [r[0] for r in render_csv_rows(TABLES[0], table_values(TABLES[0], {}))[1::5]] == [
         "Oracle",
         "Ensemble",
         "FedAvg",
@@ -60,6 +84,8 @@ def test_csv_layout_matches_the_paper():
         "FOGL-Prox",
         "FOGL-Nova",
     ]
+    md = render_markdown(t5, table_values(t5, labels))
+    assert "| FedAvg | 52.33 ± 6.25 |" in md and "95% confidence interval" in md
 
 
 def test_every_paper_number_has_a_cell_and_every_dash_none():
@@ -74,12 +100,70 @@ def test_every_paper_number_has_a_cell_and_every_dash_none():
 
 def test_claim_checks_reproduce_the_papers_own_figures():
     paper = load_paper()
-    figures = {c["claim"]: c["paper"] for c in check_claims(paper, paper)}
+    claims = check_claims(paper, {0: paper})
+    figures = {c["claim"]: c["paper"] for c in claims}
     stated = {"13.22": 13.22, "4.7)": 4.7, "4.32)": 4.32, "0.90)": 0.90, "8.2)": 8.2}
     for marker, value in stated.items():
         (figure,) = [v for k, v in figures.items() if marker in k]
         assert figure == pytest.approx(value, abs=0.006)
-    assert all(c["holds_in_paper"] for c in check_claims(paper, paper))
+    assert all(c["holds_in_paper"] for c in claims if not c["aa_check"])
+    # one seed gives no interval, so nothing is decided
+    assert {c["verdict"] for c in claims} == {"inconclusive"}
+
+
+def _seed_tables(shift: dict[tuple[int, str, str], float], noise: float, seeds=5) -> dict:
+    """The paper's tables once per seed: every entry moved by the same seeded noise within a
+    seed (a shared partition and start model), plus ``shift`` on some entries."""
+    paper = load_paper()
+    rng = np.random.default_rng(0)
+    out = {}
+    for seed in range(seeds):
+        common = rng.normal(0, noise)
+        out[seed] = {
+            k: None if v is None else v + common + shift.get(k, 0.0) for k, v in paper.items()
+        }
+    return out
+
+
+def test_claim_verdicts_hold_contradict_and_stay_inconclusive():
+    # the same noise on every entry of a seed cancels in a paired difference: the paper's claims
+    # hold; FedNova = FedAvg at IID exactly, so the A/A difference is 0 with a zero interval
+    paper = load_paper()
+    same = {(2, "FedNova", "IID"): paper[(2, "FedAvg", "IID")] - paper[(2, "FedNova", "IID")]}
+    claims = {c["claim"][:20]: c for c in check_claims(paper, _seed_tables(same, 5.0))}
+    table3 = claims["Table III: FOGL's me"]
+    assert table3["verdict"] == "holds" and table3["ours_mean"] == pytest.approx(4.7, abs=0.01)
+    aa = claims["A/A check, Table II:"]
+    assert aa["ours_ci95"] == pytest.approx(0.0, abs=1e-9) and aa["verdict"] == "inconclusive"
+    assert aa["aa_passed"]
+    # FOGL made worse than its base in every Table III entry: contradicted
+    worse = {
+        (3, f"FOGL-{s}", c): -10.0
+        for s in ("Avg", "Prox", "Nova", "Distill", "Dfusion")
+        for c in ("IID", "r=0.25", "r=0.5", "r=0.75", "r=1.0")
+    }
+    claims = {c["claim"][:20]: c for c in check_claims(paper, _seed_tables(worse | same, 5.0))}
+    assert claims["Table III: FOGL's me"]["verdict"] == "contradicted"
+    # an A/A difference that is not noise fails the check
+    off = {(2, "FedNova", "IID"): same[(2, "FedNova", "IID")] + 3.0}
+    aa = next(c for c in check_claims(paper, _seed_tables(off, 5.0)) if c["aa_check"])
+    assert aa["verdict"] == "holds" and aa["aa_passed"] is False
+
+
+def test_a_a_check_is_inconclusive_on_pure_noise():
+    # independent noise per run (no shared part): the A/A difference is noise around 0, and its
+    # interval covers 0 in about 95% of the draws
+    paper = load_paper()
+    rng = np.random.default_rng(1)
+    passed = 0
+    for _ in range(400):
+        ours = {
+            s: {k: None if v is None else 50.0 + rng.normal(0, 4) for k, v in paper.items()}
+            for s in range(3)
+        }
+        aa = next(c for c in check_claims(paper, ours) if c["aa_check"])
+        passed += aa["aa_passed"]
+    assert 0.92 <= passed / 400 <= 0.98
 
 
 def test_longest_cells_are_scheduled_first():

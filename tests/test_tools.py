@@ -89,3 +89,11 @@ def test_transfer_summary_separates_the_diagonal():
 
     m = np.array([[80.0, 10.0, np.nan], [20.0, 60.0, 30.0], [0.0, 40.0, 70.0]])
     assert summary(m) == pytest.approx((70.0, 20.0))
+
+
+def test_precision_check_reads_both_table_layouts():
+    from tools.precision_check import accuracy_cells
+
+    wide = "algorithm,IID,r=1.0\nFedAvg,50.00,-\n"
+    long = "algorithm,column,mean,ci95,n_seeds\nFedAvg,IID,50.00,1.20,3\nFedAvg,r=1.0,-,,0\n"
+    assert accuracy_cells(wide) == accuracy_cells(long) == {("FedAvg", "IID"): 50.0}

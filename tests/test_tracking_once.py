@@ -27,11 +27,11 @@ def test_a_cell_is_logged_once_and_killed_attempts_are_replaced(tmp_path, monkey
     tags = {"cell_digest": "d1"}
     # an attempt killed while it was logging
     with pytest.raises(Terminated):
-        with tracking._mlflow_run(experiment_id=exp, run_name=result.spec.label, tags=tags):
+        with tracking._mlflow_run(experiment_id=exp, run_name=result.spec.run_label, tags=tags):
             raise Terminated(signal.SIGTERM)
-    assert _runs(client, exp) == [(result.spec.label, "KILLED")]
+    assert _runs(client, exp) == [(result.spec.run_label, "KILLED")]
     first = tracking.log_cell(result, settings, "cells@table2", extra_tags=tags)
-    assert _runs(client, exp) == [(result.spec.label, "FINISHED")]
+    assert _runs(client, exp) == [(result.spec.run_label, "FINISHED")]
     again = tracking.log_cell(result, settings, "cells@table2", extra_tags=tags)
     assert again == first and len(_runs(client, exp)) == 1
     # another digest (changed code or params) is another run

@@ -93,7 +93,6 @@ def tiny_env(
     """(environment, start model) of a tiny run, built like every run (build_run)."""
     settings = tiny_settings(
         **{
-            "seed": seed,
             "train.optimizer": optimizer,
             "train.momentum": momentum,
             "train.local_epochs": epochs,
@@ -104,7 +103,7 @@ def tiny_env(
     )
     prepared = tiny_prepared()
     run = build_run(
-        CellSpec("fedavg", r, scenario=scenario, backbone=model),
+        CellSpec("fedavg", r, scenario=scenario, backbone=model, seed=seed),
         settings,
         Datasets(prepared, prepared),
     )

@@ -35,8 +35,11 @@ def read_at(rev: str | None, relative: str) -> str:
 
 
 def accuracy_cells(text: str) -> dict[tuple[str, str], float]:
-    """{(algorithm, column): accuracy} of a table CSV, "-" cells left out."""
+    """{(algorithm, column): accuracy} of a table CSV (the long layout's mean over the seeds, or
+    an older wide one), "-" cells left out."""
     rows = list(csv.DictReader(io.StringIO(text)))
+    if rows and "mean" in rows[0]:
+        return {(r["algorithm"], r["column"]): float(r["mean"]) for r in rows if r["mean"] != "-"}
     return {
         (row["algorithm"], col): float(v)
         for row in rows

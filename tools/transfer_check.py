@@ -19,7 +19,7 @@ import numpy as np
 from fogl.experiments import CellSpec, Datasets, build_run
 from fogl.experiments.settings import Settings
 from fogl.experiments.transfer import transfer_matrix
-from fogl.reporting.figures import save_figure
+from fogl.reporting.figures import transfer_heatmap
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -32,20 +32,6 @@ def summary(matrix: np.ndarray) -> tuple[float, float]:
     diag = np.diag(matrix)
     off = matrix[~np.eye(len(matrix), dtype=bool)]
     return float(np.nanmean(diag)), float(np.nanmean(off))
-
-
-def plot(matrix: np.ndarray, names: list[str], path: Path, title: str) -> None:
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7.5, 6.5))
-    im = ax.imshow(matrix, vmin=0, vmax=100, cmap="viridis")
-    ax.set_xticks(range(len(names)), names, rotation=90, fontsize=7)
-    ax.set_yticks(range(len(names)), names, fontsize=7)
-    ax.set_xlabel("test images of category")
-    ax.set_ylabel("model trained on category alone")
-    ax.set_title(title, fontsize=9)
-    fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
-    save_figure(fig, path)
 
 
 def main() -> None:
@@ -62,7 +48,7 @@ def main() -> None:
     )
     diag, off = summary(matrix)
     per_test = [sum(c == n for c in categories) for n in names]
-    plot(
+    transfer_heatmap(
         matrix, names, FIG, f"Lone category models ({epochs} epochs) on each category's test images"
     )
     lines = [

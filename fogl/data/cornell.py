@@ -14,8 +14,9 @@ Layout (extended Cornell, 885 images with ids 0100-0949 and 1000-1034)::
 
 Rectangles containing NaN are skipped (the dataset has some) and counted in a :class:`DataIssues`,
 as are ``z.txt`` lines for images that do not exist. ``z.txt`` may also sit inside the
-image folders; every ``z.txt`` found is read. Several lines per image are allowed; the first line
-of an image gives its object name.
+image folders; every ``z.txt`` found there is read. Several lines per image are allowed; the first
+line of an image gives its object name. Other folders (such as ``heldout/``, more views of the
+same objects in a layout of their own) are not part of the set.
 """
 
 from __future__ import annotations
@@ -181,7 +182,8 @@ def read_object_names(root: str | Path, where: dict | None = None) -> dict[int, 
     """Object name per image id from every ``z.txt`` in ``root`` or its image folders; ``where``,
     if given, receives each image id's ``[(file, line), ...]``."""
     root = Path(root)
-    files = [p for p in [root / "z.txt", *sorted(root.glob("*/z.txt"))] if p.is_file()]
+    folders = sorted(p for p in root.glob("*/z.txt") if re.fullmatch(r"\d{2}", p.parent.name))
+    files = [p for p in [root / "z.txt", *folders] if p.is_file()]
     if not files:
         raise DataError(f"{root}: no z.txt found (needed for the object name of each image)")
     names: dict[int, str] = {}

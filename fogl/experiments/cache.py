@@ -64,7 +64,7 @@ class CellCache:
         ).hexdigest()
 
     def key(self, spec: CellSpec) -> str:
-        return hashlib.sha256(f"{self._context}|{spec.label}".encode()).hexdigest()[:32]
+        return hashlib.sha256(f"{self._context}|{spec.run_label}".encode()).hexdigest()[:32]
 
     def load(self, spec: CellSpec, models_dir: str | Path | None) -> CellResult | None:
         """The kept result of ``spec`` (its model files copied into ``models_dir``), or None."""
@@ -88,6 +88,7 @@ class CellCache:
             rec["fogl"],
             model_files=files,
             models_note=rec["models_note"],
+            n_test=rec["n_test"],
         )
 
     def store(self, result: CellResult) -> None:
@@ -98,7 +99,7 @@ class CellCache:
             write_json(
                 tmp / "record.json",
                 {
-                    "cell": result.spec.label,
+                    "cell": result.spec.run_label,
                     "accuracy": result.accuracy,
                     "history": result.history,
                     "seconds": result.seconds,
@@ -106,6 +107,7 @@ class CellCache:
                     "bytes_up": result.bytes_up,
                     "fogl": result.fogl,
                     "models_note": result.models_note,
+                    "n_test": result.n_test,
                     "models": [Path(f).name for f in result.model_files],
                 },
             )

@@ -1,10 +1,11 @@
 """The focus experiment (``dvc exp run -S r=0.75``): the base algorithm X and FOGL-X on the
-top-level params, split into stages (baseline; Step 1 -> Step 2 -> ensemble evaluation) so each
-hands the next a file. Every focus stage rebuilds the same run with :func:`focus_run`."""
+top-level params, once per seed, split into stages (baseline; Step 1 -> Step 2 -> ensemble
+evaluation) so each hands the next a file per seed (``<stage output>/seed-<s>``). Every focus
+stage rebuilds the same run with :func:`focus_run`."""
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import torch
@@ -14,7 +15,7 @@ from ..errors import DataError
 from ..federated.algorithms import ALGORITHMS
 from ..federated.environment import SCENARIOS
 from ..federated.loop import RoundRecord
-from ..io import read_json, write_json
+from ..io import read_json, seed_path, write_json
 from ..method.fogl import Step1Outcome, Step1Round
 from ..models import MODEL_NAMES
 from .run import Datasets, Run, build_run
@@ -22,7 +23,8 @@ from .settings import Settings
 from .spec import INITS, CellSpec
 
 CORNELL, JACQUARD = Path("data/prepared/cornell"), Path("data/prepared/jacquard")
-SHARDS = Path("data/shards/shards.json")
+HELDOUT = Path("data/prepared/cornell-heldout")
+SHARDS = Path("data/shards")
 VARIANTS = ("fogl", "fogl-l")
 
 
@@ -43,9 +45,16 @@ def focus_settings(p: Params) -> tuple[CellSpec, Settings]:
     return focus_spec(p), Settings.from_params(p)
 
 
+def focus_runs(spec: CellSpec, settings: Settings):
+    """The focus run of every seed in ``settings.seeds``, built one at a time."""
+    for seed in settings.seeds:
+        yield focus_run(replace(spec, seed=seed), settings)
+
+
 def focus_run(spec: CellSpec, settings: Settings) -> Run:
-    """The focus run on the partition stage's shards (``data/shards``)."""
-    return build_run(spec, settings, Datasets.load(CORNELL, JACQUARD), read_json(SHARDS))
+    """The focus run of ``spec.seed`` on the partition stage's shards for that seed."""
+    shards = read_json(seed_path(SHARDS, spec.seed) / "shards.json")
+    return build_run(spec, settings, Datasets.load(CORNELL, JACQUARD, HELDOUT), shards)
 
 
 def save_step1(out: Path, step1: Step1Outcome) -> None:

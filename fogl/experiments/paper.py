@@ -162,9 +162,9 @@ def cell_for(table: Table, row: str, column: Column) -> CellSpec | None:
     )
 
 
-def sweep_groups() -> dict[str, list[CellSpec]]:
-    """Unique cells grouped by the first table that lists them (one DVC stage each, ``table<n>``);
-    a table whose cells all appear earlier gets no group.
+def sweep_groups(seeds: tuple[int, ...] = (0,)) -> dict[str, list[CellSpec]]:
+    """Unique cells, each once per seed, grouped by the first table that lists them (one DVC
+    stage each, ``table<n>``); a table whose cells all appear earlier gets no group.
 
     One stage per table rather than per column: a column has 7-12 cells, so a two-worker pool
     idles on the last cell of every column; a table keeps both workers busy."""
@@ -179,7 +179,7 @@ def sweep_groups() -> dict[str, list[CellSpec]]:
                     seen.add(spec)
                     cells.append(spec)
         if cells:
-            groups[group_name(table)] = cells
+            groups[group_name(table)] = [replace(c, seed=s) for s in seeds for c in cells]
     return groups
 
 

@@ -32,6 +32,7 @@ class PoolJob:
     overrides: tuple = ()  # (dotted key, value) pairs applied to the params
     models_dir: str | None = None
     max_model_mb: float = 0.0
+    heldout_dir: str | None = None  # the held-out views scored with the test split
 
     def settings(self) -> Settings:
         return Settings.load(self.params_path, dict(self.overrides))
@@ -43,7 +44,7 @@ _WORKER: dict = {}
 def _init(job: PoolJob) -> None:
     _WORKER["job"] = job
     _WORKER["settings"] = job.settings()
-    _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir)
+    _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir, job.heldout_dir)
 
 
 def _worker_loop(conn, initializer, initargs) -> None:
@@ -197,7 +198,7 @@ def longest_first(specs: Sequence[CellSpec]) -> list[int]:
 
 
 def summary_line(res: CellResult) -> str:
-    line = f"{res.spec.label}: {res.accuracy:.2f}% in {res.seconds:.0f}s"
+    line = f"{res.spec.run_label}: {res.accuracy:.2f}% in {res.seconds:.0f}s"
     if res.fogl:
         f = res.fogl
         line += (

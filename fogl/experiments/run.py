@@ -30,17 +30,29 @@ _STREAM_PRETRAIN = 601
 
 @dataclass(frozen=True)
 class Datasets:
-    """The prepared data a run draws on: Cornell (robots, test set, the ``others`` server set)
-    and, when prepared, the Jacquard-layout server set."""
+    """The prepared data a run draws on: Cornell (robots, test split, the ``others`` server set),
+    the held-out views scored with the test split, and, when prepared, the Jacquard-layout
+    server set."""
 
     cornell: PreparedDataset
     jacquard: PreparedDataset | None = None
+    heldout: PreparedDataset | None = None
 
     @classmethod
-    def load(cls, cornell_dir: str | Path, jacquard_dir: str | Path | None = None) -> Datasets:
+    def load(
+        cls,
+        cornell_dir: str | Path,
+        jacquard_dir: str | Path | None = None,
+        heldout_dir: str | Path | None = None,
+    ) -> Datasets:
+        """The prepared folders; a Jacquard folder that does not exist and a held-out folder
+        without images (``data.cornell_heldout_dir: ""``) are left out."""
         has_jacquard = jacquard_dir is not None and Path(jacquard_dir).exists()
+        has_heldout = heldout_dir is not None and (Path(heldout_dir) / "rgb.npy").exists()
         return cls(
-            load_prepared(cornell_dir), load_prepared(jacquard_dir) if has_jacquard else None
+            load_prepared(cornell_dir),
+            load_prepared(jacquard_dir) if has_jacquard else None,
+            load_prepared(heldout_dir) if has_heldout else None,
         )
 
 
@@ -92,9 +104,11 @@ class Run:
             fogl = fogl_record(env, res)
         final = next(h.accuracy for h in reversed(history) if h.accuracy is not None)
         seconds = self.build_seconds + time.perf_counter() - t0
-        return CellResult.from_history(
+        result = CellResult.from_history(
             spec, final, [asdict(h) for h in history], seconds, fogl, states
         )
+        result.n_test = len(env.test)
+        return result
 
 
 def fogl_record(env: Environment, res: FoglResult) -> dict:
@@ -162,9 +176,9 @@ def build_run(
     spec: CellSpec, settings: Settings, data: Datasets, partition: dict | None = None
 ) -> Run:
     """The run of ``spec``: the backbone's settings, the federation on ``partition`` (default: the
-    one :func:`partition_for` deals at ``spec.r``)."""
+    one :func:`partition_for` deals at ``spec.r`` with ``spec.seed``)."""
     t0 = time.perf_counter()
-    settings = settings.for_backbone(spec.backbone)
+    settings = settings.with_seed(spec.seed).for_backbone(spec.backbone)
     torch.set_num_threads(settings.torch_threads)
     if partition is None:
         partition = partition_for(data.cornell, settings.partition, spec.r)
@@ -178,6 +192,7 @@ def build_run(
         data.jacquard,
         settings.distill,
         settings.aux_copies,
+        data.heldout,
     )
     return Run(spec, settings, env, time.perf_counter() - t0)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ..config import Params, PartitionConfig, working_size
+from ..config import Params, PartitionConfig, run_seeds, working_size
 from ..data.augment import AugmentConfig
 from ..errors import ConfigError
 from ..federated.server import DistillConfig
@@ -17,10 +17,11 @@ from ..models import ModelConfig
 
 @dataclass(frozen=True)
 class Settings:
-    """Everything one simulated run needs, from params.yaml (sections partition, model, train,
-    regressors, fedprox, distill, server, fogl, pretrain, compute.torch_threads)."""
+    """Everything one simulated run needs, from params.yaml (seeds and the sections partition,
+    model, train, regressors, fedprox, distill, server, fogl, pretrain, compute.torch_threads)."""
 
-    seed: int
+    seed: int  # this run's seed (partition, initial model, training draws): see with_seed
+    seeds: tuple[int, ...]  # every seed a table cell or the focus experiment runs over
     partition: PartitionConfig
     model: ModelConfig
     train: TrainConfig
@@ -35,6 +36,10 @@ class Settings:
     regressor_train: TrainConfig  # Exp 5's AlexNet / ResNet-50 (the default scale shrinks them)
     regressor_rounds: int
     regressor_step1_max_rounds: int
+
+    def with_seed(self, seed: int) -> Settings:
+        """The settings of the run with ``seed``: its partition is dealt with it too."""
+        return replace(self, seed=seed, partition=replace(self.partition, seed=seed))
 
     def for_backbone(self, backbone: str) -> Settings:
         """The settings a backbone trains with (``model.name`` = ``backbone``): the regressors
@@ -137,8 +142,10 @@ class Settings:
             d.get("lr", float, low=0.0, low_open=True),
             d.get("gt_weight", float, low=0.0),
         )
+        seeds = run_seeds(p)
         return cls(
-            seed=p.get("seed", int, low=0),
+            seed=seeds[0],
+            seeds=seeds,
             partition=PartitionConfig.from_params(p),
             model=model,
             train=train,

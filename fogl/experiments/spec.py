@@ -17,7 +17,9 @@ INITS = ("scratch", "cornell", "jacquard")
 @dataclass(frozen=True)
 class CellSpec:
     """What to run. ``r = 0`` is IID. ``scenario``: data on the server (none | cornell | jacquard).
-    ``init``: scratch, or pretrained on the server's Cornell ``others`` / Jacquard set."""
+    ``init``: scratch, or pretrained on the server's Cornell ``others`` / Jacquard set. ``seed``
+    deals the partition and draws the initial model and every training step; a table entry is
+    the cell (:attr:`label`) over the seeds."""
 
     method: str
     r: float
@@ -25,6 +27,7 @@ class CellSpec:
     scenario: str = "none"
     backbone: str = "grconvnet"
     init: str = "scratch"
+    seed: int = 0
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -50,9 +53,14 @@ class CellSpec:
         return f"{variant}{self.method}|{r}|server={self.scenario}|{self.backbone}|init={self.init}"
 
     @property
+    def run_label(self) -> str:
+        """The cell and its seed: one run."""
+        return f"{self.label}|seed={self.seed}"
+
+    @property
     def key(self) -> str:
-        """A file-name-safe identifier."""
-        return self.label.replace("|", "__").replace("=", "-").replace("&", "and")
+        """A file-name-safe identifier of the run."""
+        return self.run_label.replace("|", "__").replace("=", "-").replace("&", "and")
 
 
 @dataclass
@@ -67,6 +75,7 @@ class CellResult:
     states: list = field(default_factory=list, repr=False)  # final model(s): one, or an ensemble's
     model_files: list = field(default_factory=list)  # where the pool saved them
     models_note: str = ""
+    n_test: int = 0  # test images the accuracy is measured on
 
     @classmethod
     def from_history(cls, spec, accuracy, history, seconds=0.0, fogl=None, states=()) -> CellResult:
@@ -82,6 +91,7 @@ class CellResult:
             "cell": self.spec.label,
             **asdict(self.spec),
             "accuracy": round(self.accuracy, 2),
+            "n_test": self.n_test,
             "bytes_down": self.bytes_down,
             "bytes_up": self.bytes_up,
         }

@@ -77,10 +77,12 @@ def build_environment(
     jacquard: PreparedDataset | None = None,
     distill_cfg: DistillConfig | None = None,
     aux_copies: int = 1,
+    heldout: PreparedDataset | None = None,
 ) -> Environment:
     """Robots from ``partition`` (see :func:`fogl.data.partition.make_partition`), a server holding
     the scenario's auxiliary set (``none``: no data; ``cornell``: the ``others`` images, augmented
-    ``aux_copies`` times; ``jacquard``: the Jacquard-layout set), and the test set."""
+    ``aux_copies`` times; ``jacquard``: the Jacquard-layout set), and the test set: the
+    partition's test split, and every ``heldout`` image (new views of the Cornell objects)."""
     if scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {scenario!r}; known: {SCENARIOS}")
     if scenario == "jacquard" and jacquard is None:
@@ -109,4 +111,6 @@ def build_environment(
     model = build_model(model_cfg)
     server = Server(model, aux, distill_cfg, seed)
     test = everything.subset(partition["test"])
+    if heldout is not None and len(heldout):
+        test = GraspData.concat([test, GraspData.from_prepared(heldout)])
     return Environment(model, robots, server, test, seed, server_eval)

@@ -1,7 +1,12 @@
-"""The paper's qualitative claims (Section V), each checked against a set of table values.
+"""The paper's qualitative claims (Section V), each a statistic of a set of table values.
 
-Each check returns ``(claim, paper figure, our figure, holds)``; the same function runs on the
-paper's numbers (so the checks are known to reproduce the paper's statements) and on ours.
+A claim's function runs on the paper's numbers (so the checks are known to reproduce the paper's
+statements) and on each seed's tables of ours; our statistic is the mean over the seeds with its
+95% interval, every difference in it paired within a seed. The verdict: *holds* (the interval
+lies on the paper's side of the claim's threshold), *contradicted* (on the other side) or
+*inconclusive*. The A/A check is a statistic that is zero in exact arithmetic (FedNova is FedAvg
+with equal shards and equal local steps): it must come out inconclusive, or the intervals are
+wrong.
 """
 
 from __future__ import annotations
@@ -9,6 +14,8 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+
+from .intervals import INCONCLUSIVE, Above, Interval, Within, mean_ci
 
 # values: (table number, row, column) -> accuracy in percent, or None for "-"
 Values = dict[tuple[int, str, str], float | None]
@@ -181,6 +188,15 @@ def fogl_best_per_backbone(v: Values) -> tuple[str, float]:
     )
 
 
+def aa_fednova_fedavg_iid(v: Values) -> tuple[str, float]:
+    a, b = _get(v, 2, "FedNova", "IID"), _get(v, 2, "FedAvg", "IID")
+    return (
+        "A/A check, Table II: FedNova minus FedAvg at IID, the same run in exact arithmetic "
+        "(points; must be inconclusive)",
+        float("nan") if a is None or b is None else a - b,
+    )
+
+
 CLAIMS: tuple[Callable[[Values], tuple[str, float]], ...] = (
     accuracy_falls_with_r,
     fogl_wins_non_iid,
@@ -195,24 +211,55 @@ CLAIMS: tuple[Callable[[Values], tuple[str, float]], ...] = (
     jacquard_pretraining_worse,
     fogl_best_per_backbone,
 )
-# What "holds" means for each figure: positive (most), or above 50% (the share of wins), or
+AA_CHECKS = (aa_fednova_fedavg_iid,)
+# What "holds" means for each statistic: positive (most), above 50% (the share of wins), or
 # small (FOGL-l's drop within 2 points).
-_HOLDS = {fogl_wins_non_iid: lambda x: x > 50, light_close_to_full: lambda x: abs(x) <= 2.0}
+_RULES = {fogl_wins_non_iid: Above(50.0), light_close_to_full: Within(2.0)}
 
 
-def check_claims(paper: Values, ours: Values) -> list[dict]:
+def check_claims(paper: Values, ours: dict[int, Values]) -> list[dict]:
+    """Every claim (and the A/A check) on the paper's values and on ours (seed -> that seed's
+    values): the paper's figure, our per-seed figures, their mean and 95% interval, the
+    verdict."""
     out = []
-    for claim in CLAIMS:
+    for claim in CLAIMS + AA_CHECKS:
+        rule = _RULES.get(claim, Above(0.0))
         text, p = claim(paper)
-        _, o = claim(ours)
-        holds = _HOLDS.get(claim, lambda x: x > 0)
+        per_seed = {seed: claim(values)[1] for seed, values in sorted(ours.items())}
+        iv = mean_ci(per_seed.values())
+        verdict = rule.verdict(iv)
+        aa = claim in AA_CHECKS
         out.append(
             {
                 "claim": text,
-                "paper": p,
-                "ours": o,
-                "holds_in_paper": bool(holds(p)),
-                "holds_in_ours": bool(holds(o)) if not np.isnan(o) else None,
+                "rule": rule.describe(),
+                "paper": None if np.isnan(p) else p,
+                "holds_in_paper": None if np.isnan(p) else bool(rule.holds_at(p)),
+                "ours_per_seed": {str(k): v for k, v in per_seed.items()},
+                "ours_mean": iv.mean,
+                "ours_ci95": iv.half_width,
+                "n_seeds": iv.n,
+                "verdict": verdict,
+                "aa_check": aa,
+                "aa_passed": (verdict == INCONCLUSIVE) if aa else None,
             }
         )
     return out
+
+
+def render_claims(claims: list[dict]) -> list[str]:
+    """Markdown lines: one table row per claim."""
+    lines = [
+        "| claim | holds if | paper | ours (mean ± 95% CI) | seeds | verdict |",
+        "|---|---|---|---|---|---|",
+    ]
+    for c in claims:
+        paper = "-" if c["paper"] is None else f"{c['paper']:.2f}"
+        ours = Interval(c["ours_mean"], c["ours_ci95"], c["n_seeds"]).text()
+        verdict = c["verdict"]
+        if c["aa_check"]:
+            verdict += " (A/A: as it must)" if c["aa_passed"] else " (A/A FAILED: intervals wrong)"
+        lines.append(
+            f"| {c['claim']} | {c['rule']} | {paper} | {ours} | {c['n_seeds']} | {verdict} |"
+        )
+    return lines

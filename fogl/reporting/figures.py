@@ -21,14 +21,28 @@ def save_figure(fig, path: str | Path) -> None:
     plt.close(fig)
 
 
-def learning_curves(curves: dict[str, Sequence[dict]], path: str | Path, title: str = "") -> None:
-    """Test accuracy per round for several runs (``curves``: label -> history records)."""
+def learning_curves(
+    curves: dict[str, Sequence[Sequence[dict]]], path: str | Path, title: str = ""
+) -> None:
+    """Test accuracy per round for several cells (``curves``: label -> one history per seed):
+    the mean over the seeds, and its 95% interval as a band where there are several."""
+    from .intervals import mean_ci
+
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    for label, history in curves.items():
-        pts = [(h["round"] + 1, h["accuracy"]) for h in history if h["accuracy"] is not None]
-        if pts:
-            x, y = zip(*pts)
-            ax.plot(x, y, marker="o", markersize=3, label=label)
+    for label, histories in curves.items():
+        by_round: dict[int, list[float]] = {}
+        for history in histories:
+            for h in history:
+                if h["accuracy"] is not None:
+                    by_round.setdefault(h["round"] + 1, []).append(h["accuracy"])
+        if not by_round:
+            continue
+        x = sorted(by_round)
+        ivs = [mean_ci(by_round[k]) for k in x]
+        (line,) = ax.plot(x, [iv.mean for iv in ivs], marker="o", markersize=3, label=label)
+        if all(iv.n > 1 for iv in ivs):
+            low, high = [iv.low for iv in ivs], [iv.high for iv in ivs]
+            ax.fill_between(x, low, high, color=line.get_color(), alpha=0.15, linewidth=0)
     ax.set_xlabel("communication round")
     ax.set_ylabel("grasp accuracy on the test set (%)")
     ax.set_ylim(0, 100)
@@ -92,4 +106,18 @@ def profile_heatmap(
     fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
     if title:
         ax.set_title(title, fontsize=10)
+    save_figure(fig, path)
+
+
+def transfer_heatmap(matrix, names: Sequence[str], path: str | Path, title: str) -> None:
+    """The transfer matrix: rows, the model trained on one category alone; columns, the test
+    images of each category (accuracy %)."""
+    fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    im = ax.imshow(np.asarray(matrix, float), vmin=0, vmax=100, cmap="viridis")
+    ax.set_xticks(range(len(names)), names, rotation=90, fontsize=7)
+    ax.set_yticks(range(len(names)), names, fontsize=7)
+    ax.set_xlabel("test images of category")
+    ax.set_ylabel("model trained on category alone")
+    ax.set_title(title, fontsize=9)
+    fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
     save_figure(fig, path)

@@ -39,5 +39,9 @@ def difference_error(n_test: int) -> float:
 
 
 def test_set_size(root: Path) -> int:
-    """Test images of the partition stage's split (``data/shards/shards.json`` under ``root``)."""
-    return len(json.loads((root / "data" / "shards" / "shards.json").read_text())["test"])
+    """Test images under ``root``: the partition stage's test split (every seed holds out the
+    same number) and the prepared held-out views."""
+    first = sorted((root / "data" / "shards").glob("seed-*/shards.json"))[0]
+    heldout = root / "data" / "prepared" / "cornell-heldout" / "meta.json"
+    n_heldout = json.loads(heldout.read_text())["images"] if heldout.is_file() else 0
+    return len(json.loads(first.read_text())["test"]) + n_heldout

@@ -5,8 +5,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from ..method.fogl import cluster_agreement
 from .figures import learning_curves
+from .intervals import mean_ci
 
 _HEADER = [
     "# FOGL versus its base algorithm (Table II: no data on the server)",
@@ -16,6 +19,9 @@ _HEADER = [
     "chance). Each of the 20 robots has its own dominant category, so the category ARI is 1 only "
     "when every robot is its own cluster and 0 whenever any two share one. Bytes: all rounds, down "
     "(server to robots, including Step 1's model exchange for cross-evaluation) / up.",
+    "",
+    "Every figure is the mean over the seeds; accuracies are mean ± the half-width of the 95% "
+    "interval.",
     "",
     "| cell | accuracy (%) | base (%) | Step-1 rounds | clusters | eliminated | ARI category "
     "| ARI home/office | GB down / up | base GB down / up |",
@@ -31,30 +37,47 @@ CURVE_CELLS = (
 )
 
 
-def fogl_summary(cells: dict[str, dict]) -> str:
+def mean(xs) -> float:
+    return float(np.mean(list(xs)))
+
+
+def fogl_summary(cells: dict[str, list[dict]]) -> str:
     """FOGL-X versus X on Table II's columns: accuracy, Step-1 length, clusters, eliminations,
-    agreement of the clusters with the robots' categories, and bytes communicated.
-    ``cells``: cell label -> the cell's record in ``results/cells/<table>/cells.json``."""
+    agreement of the clusters with the robots' categories, and bytes communicated, each the
+    mean over the seeds (accuracies with their 95% interval). ``cells``: cell label -> the
+    cell's records (one per seed) in ``results/cells/<table>/cells.json``."""
     lines = list(_HEADER)
-    for label, cell in cells.items():
-        if cell["variant"] != "fogl" or cell["scenario"] != "none":
+    for label, runs in cells.items():
+        if runs[0]["variant"] != "fogl" or runs[0]["scenario"] != "none":
             continue
-        base = cells[label.replace("fogl-", "", 1)]
-        fogl = cell["fogl"]
-        ari = cluster_agreement(fogl["clusters"], fogl["dominant_categories"])
+        bases = cells[label.replace("fogl-", "", 1)]
+        aris = [
+            cluster_agreement(r["fogl"]["clusters"], r["fogl"]["dominant_categories"]) for r in runs
+        ]
+
         name = label.split("|server")[0].replace("|", " ")
-        traffic = f"{cell['bytes_down'] / 1e9:.2f} / {cell['bytes_up'] / 1e9:.3f}"
-        base_traffic = f"{base['bytes_down'] / 1e9:.2f} / {base['bytes_up'] / 1e9:.3f}"
+        traffic = (
+            f"{mean(r['bytes_down'] for r in runs) / 1e9:.2f} / "
+            f"{mean(r['bytes_up'] for r in runs) / 1e9:.3f}"
+        )
+        base_traffic = (
+            f"{mean(r['bytes_down'] for r in bases) / 1e9:.2f} / "
+            f"{mean(r['bytes_up'] for r in bases) / 1e9:.3f}"
+        )
         lines.append(
-            f"| {name} | {cell['accuracy']:.2f} | {base['accuracy']:.2f} | {fogl['step1_rounds']} "
-            f"| {len(fogl['clusters'])} | {len(fogl['eliminated'])} | {ari['ari_category']:.2f} "
-            f"| {ari['ari_home_office']:.2f} | {traffic} | {base_traffic} |"
+            f"| {name} | {mean_ci(r['accuracy'] for r in runs).text()} "
+            f"| {mean_ci(r['accuracy'] for r in bases).text()} "
+            f"| {mean(r['fogl']['step1_rounds'] for r in runs):.1f} "
+            f"| {mean(len(r['fogl']['clusters']) for r in runs):.1f} "
+            f"| {mean(len(r['fogl']['eliminated']) for r in runs):.1f} "
+            f"| {mean(a['ari_category'] for a in aris):.2f} "
+            f"| {mean(a['ari_home_office'] for a in aris):.2f} | {traffic} | {base_traffic} |"
         )
     return "\n".join(lines) + "\n"
 
 
-def baseline_curves(cells: dict[str, dict], out: Path) -> None:
-    """Test accuracy per round of a few Table II cells, in one figure."""
+def baseline_curves(cells: dict[str, list[dict]], out: Path) -> None:
+    """Test accuracy per round of a few Table II cells (mean over the seeds), in one figure."""
     suffix = "|server=none|grconvnet|init=scratch"
-    curves = {key: cells[key + suffix]["history"] for key in CURVE_CELLS}
-    learning_curves(curves, out, title="Test accuracy per round (Table II cells)")
+    curves = {key: [r["history"] for r in cells[key + suffix]] for key in CURVE_CELLS}
+    learning_curves(curves, out, title="Test accuracy per round (Table II cells, mean over seeds)")

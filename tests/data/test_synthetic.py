@@ -3,12 +3,14 @@ from collections import Counter
 import numpy as np
 import pytest
 
+from fogl.config import DataConfig
 from fogl.data.categories import TABLE_I, load_category_map, recategorise
 from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
 from fogl.data.jacquard import index_jacquard, read_jacquard_image
 from fogl.data.synthetic import (
     CORNELL_IDS,
     default_cornell_plan,
+    plan_heldout,
     render_cornell_image,
     render_jacquard_scene,
     write_cornell_plans,
@@ -91,3 +93,28 @@ def test_jacquard_layout_reads_back(tmp_path):
     assert len(sample["positives"]) == len(direct["grasps"])
     # a different domain: the floor is grey, not a white table
     assert np.median(sample["rgb"]) < 200
+
+
+def test_heldout_views_are_new_views_of_the_same_instances(tmp_path):
+    heldout = plan_heldout(PLAN, 3)
+    instances = {p.object_id: (p.object_name, p.category) for p in PLAN}
+    assert len(heldout) == 3 * len(instances)
+    assert {p.object_id: (p.object_name, p.category) for p in heldout} == instances
+    assert len({p.image_id for p in heldout}) == len(heldout) and heldout[0].image_id == 100
+    # a held-out view draws its own pose: the same instance, another image
+    first = next(p for p in PLAN if p.object_id == heldout[0].object_id)
+    seen, new = render_cornell_image(first, seed=0), render_cornell_image(heldout[0], seed=0)
+    assert not np.array_equal(seen["rgb"], new["rgb"])
+    assert not np.allclose(seen["positives"].mean(axis=(0, 1)), new["positives"].mean(axis=(0, 1)))
+    np.testing.assert_array_equal(
+        render_cornell_image(heldout[0], seed=0)["rgb"], new["rgb"]
+    )  # deterministic
+    # written into <root>/heldout, a folder the loader of <root> leaves out
+    main = one_per_category()[:2]
+    write_cornell_plans(tmp_path, main, seed=0)
+    write_cornell_plans(tmp_path / "heldout", plan_heldout(main, 2), seed=0)
+    assert [im.image_id for im in index_cornell(tmp_path)] == sorted(p.image_id for p in main)
+    assert set(read_object_names(tmp_path)) == {p.image_id for p in main}
+    assert len(index_cornell(tmp_path / "heldout")) == 4
+    assert DataConfig(tmp_path, tmp_path, None, "perfect").heldout_dir == tmp_path / "heldout"
+    assert DataConfig(tmp_path / "heldout", tmp_path, None, "perfect").heldout_dir is None

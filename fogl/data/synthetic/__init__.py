@@ -9,6 +9,10 @@ real data:
   *category's* geometry, colours, depth profile and grasp convention (e.g. bottles are grasped
   across the body, cups on the rim, toothbrushes at the handle end, sponges squeezed lengthwise),
   with 3-6 positive rectangles (Cornell averages about 5).
+* **Held-out views** (:func:`write_synthetic_heldout`): new views (pose, light) of every Cornell
+  object instance, in a Cornell-layout folder of their own: a test set of the image-wise kind,
+  large enough to measure with, that leaves the 885 images, the Table I counts and the splits as
+  they are.
 * **Jacquard** (:func:`write_synthetic_jacquard`): 1024x1024 scenes of CAD-like objects on a grey
   textured floor (the domain gap of the paper's Exp 3), with perfect and stereo depth, a mask, and
   Jacquard grasp lines with several jaw sizes per grasp.
@@ -29,9 +33,11 @@ from .cornell import (
     CornellImagePlan,
     default_cornell_plan,
     plan_cornell,
+    plan_heldout,
     render_cornell_image,
     write_cornell_plans,
     write_synthetic_cornell,
+    write_synthetic_heldout,
 )
 from .jacquard import JACQUARD_SIZE, render_jacquard_scene, write_synthetic_jacquard
 from .output import directory_size_bytes
@@ -45,9 +51,11 @@ __all__ = [
     "default_cornell_plan",
     "directory_size_bytes",
     "plan_cornell",
+    "plan_heldout",
     "render_cornell_image",
     "render_jacquard_scene",
     "write_cornell_plans",
     "write_synthetic_cornell",
+    "write_synthetic_heldout",
     "write_synthetic_jacquard",
 ]

@@ -1,4 +1,5 @@
-"""The synthetic Cornell-layout set: planning its 885 images, rendering them, writing the folder.
+"""The synthetic Cornell-layout set: planning its 885 images, rendering them, writing the folder;
+and the held-out views of its object instances, a test set of their own.
 
 Top-down RGB-D images of 640x480 on a white tabletop, ids 0100-0949 and 1000-1034 in folders
 ``01``-``10``, a ``z.txt`` object map, and ``cpos``/``cneg`` rectangle files. The object names
@@ -64,6 +65,7 @@ class CornellImagePlan:
     object_name: str
     category: str
     view: int
+    heldout: bool = False  # a held-out view: its pose and light come from their own stream
 
 
 def plan_cornell(
@@ -95,7 +97,8 @@ def render_cornell_image(plan: CornellImagePlan, seed: int) -> dict:
     """Render one Cornell-layout image: ``rgb`` ``(480, 640, 3)`` uint8, ``depth`` ``(480, 640)``
     float32 metres, ``positives`` and ``negatives`` ``(N, 4, 2)`` rectangles (raw pixels)."""
     inst_rng = streams.stream(seed, streams.CORNELL_INSTANCE, plan.object_id)
-    view_rng = streams.stream(seed, streams.CORNELL_VIEW, plan.image_id)
+    view_stream = streams.CORNELL_HELDOUT_VIEW if plan.heldout else streams.CORNELL_VIEW
+    view_rng = streams.stream(seed, view_stream, plan.image_id)
     model = build_instance(plan.category, plan.object_name, inst_rng)
     bg, table = cornell_background(view_rng)
     pose = (
@@ -148,10 +151,38 @@ def default_cornell_plan(seed: int, views_per_object: int) -> list[CornellImageP
     return plan_cornell(object_images, category_of, seed, views_per_object)
 
 
+def plan_heldout(plans: list[CornellImagePlan], views_per_object: int) -> list[CornellImagePlan]:
+    """``views_per_object`` new views of every object instance of ``plans`` (the same instance:
+    size, shape and colour; a new pose and light), ids from 0100 in instance order. They form a
+    test set of the image-wise kind: the instances are the training set's, the views are not."""
+    instances = {p.object_id: p for p in plans}
+    ids = iter(range(100, 100 + views_per_object * len(instances)))
+    return [
+        CornellImagePlan(next(ids), i, p.object_name, p.category, view, heldout=True)
+        for i, p in sorted(instances.items())
+        for view in range(views_per_object)
+    ]
+
+
 def write_synthetic_cornell(
     out_dir: str | Path, seed: int, views_per_object: int, workers: int = 1, progress=None
 ) -> list[CornellImagePlan]:
     """Write the synthetic Cornell-layout dataset (885 images + ``z.txt``) into ``out_dir``."""
     plans = default_cornell_plan(seed, views_per_object)
+    write_cornell_plans(out_dir, plans, seed, workers, progress)
+    return plans
+
+
+def write_synthetic_heldout(
+    out_dir: str | Path,
+    seed: int,
+    views_per_object: int,
+    heldout_views: int,
+    workers: int = 1,
+    progress=None,
+) -> list[CornellImagePlan]:
+    """Write the held-out views of the synthetic Cornell set (``heldout_views`` per object
+    instance, a Cornell-layout folder of its own) into ``out_dir``."""
+    plans = plan_heldout(default_cornell_plan(seed, views_per_object), heldout_views)
     write_cornell_plans(out_dir, plans, seed, workers, progress)
     return plans

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 # Stream ids; each must stay distinct from the others.
-CORNELL_LAYOUT, CORNELL_INSTANCE, CORNELL_VIEW, JACQUARD = 1, 2, 3, 4
+CORNELL_LAYOUT, CORNELL_INSTANCE, CORNELL_VIEW, JACQUARD, CORNELL_HELDOUT_VIEW = 1, 2, 3, 4, 5
 
 
 def stream(seed: int, *ids: int) -> np.random.Generator:

@@ -1,0 +1,49 @@
+"""Means over seeds with Student-t 95% intervals, and the verdicts they give (known answers)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fogl.reporting.intervals import Above, Interval, Within, mean_ci
+
+
+def test_known_answers():
+    iv = mean_ci([1.0, 2.0, 3.0])  # s = 1, t(0.975, 2) = 4.3026527297494
+    assert iv.mean == 2.0 and iv.n == 3
+    assert iv.half_width == pytest.approx(4.3026527297494 / math.sqrt(3), rel=1e-9)
+    two = mean_ci([10.0, 12.0])  # s = sqrt(2), t(0.975, 1) = 12.7062047361747
+    assert two.half_width == pytest.approx(12.7062047361747, rel=1e-9)
+    assert mean_ci([4.0, 4.0, 4.0]).half_width == 0.0
+    one = mean_ci([7.5])
+    assert one.mean == 7.5 and math.isnan(one.half_width) and one.text() == "7.50"
+    assert mean_ci([]).n == 0 and mean_ci([]).text() == "-"
+    assert mean_ci([1.0, None, float("nan"), 3.0]).n == 2  # missing values left out
+    assert Interval(52.333, 6.25, 3).text() == "52.33 ± 6.25"
+
+
+def test_coverage_is_95_percent():
+    rng = np.random.default_rng(0)
+    draws = rng.normal(3.0, 2.0, size=(4000, 3))
+    covered = [abs(mean_ci(d).mean - 3.0) <= mean_ci(d).half_width for d in draws]
+    assert np.mean(covered) == pytest.approx(0.95, abs=0.012)
+
+
+def test_above_verdicts():
+    rule = Above(0.0)
+    assert rule.verdict(Interval(5.0, 2.0, 3)) == "holds"
+    assert rule.verdict(Interval(-5.0, 2.0, 3)) == "contradicted"
+    assert rule.verdict(Interval(1.0, 2.0, 3)) == "inconclusive"
+    assert rule.verdict(Interval(0.0, 0.0, 3)) == "inconclusive"  # exactly on the threshold
+    assert rule.verdict(Interval(9.0, math.nan, 1)) == "inconclusive"  # one seed
+    assert Above(50.0).verdict(Interval(60.0, 5.0, 3)) == "holds"
+    assert Above(50.0).holds_at(50.1) and not Above(50.0).holds_at(50.0)
+
+
+def test_within_is_an_equivalence_claim():
+    rule = Within(2.0)
+    assert rule.verdict(Interval(0.5, 1.0, 3)) == "holds"  # [-0.5, 1.5] inside [-2, 2]
+    assert rule.verdict(Interval(0.5, 3.0, 3)) == "inconclusive"  # too wide to tell
+    assert rule.verdict(Interval(5.0, 1.0, 3)) == "contradicted"
+    assert rule.verdict(Interval(-5.0, 1.0, 3)) == "contradicted"
+    assert rule.holds_at(-2.0) and not rule.holds_at(2.1)

@@ -1,0 +1,100 @@
+"""The tables stage over several seeds, on made-up cell records (no training): entries are means
+with intervals, claims are paired per seed, the A/A check behaves, and a missing run is an error
+that names it."""
+
+import csv
+import json
+import subprocess
+import sys
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fogl.experiments.paper import sweep_groups
+
+ROOT = Path(__file__).resolve().parents[1]
+SEEDS = (0, 1, 2)
+
+
+def _record(spec, accuracy: float) -> dict:
+    fogl = None
+    if spec.variant != "none":
+        fogl = {
+            "clusters": [[0, 1], [2]],
+            "dominant_categories": ["a", "b", "c"],
+            "step1_rounds": 2,
+            "eliminated": [],
+        }
+    return {
+        **asdict(spec),
+        "cell": spec.label,
+        "accuracy": accuracy,
+        "n_test": 1292,
+        "bytes_down": 10,
+        "bytes_up": 5,
+        "history": [{"round": 0, "accuracy": accuracy}],
+        "fogl": fogl,
+        "models_note": "",
+    }
+
+
+def _write(tmp_path: Path, accuracy, drop: tuple | None = None) -> None:
+    (tmp_path / "params.yaml").write_text(f"seeds: {list(SEEDS)}\n")
+    for group, specs in sweep_groups(SEEDS).items():
+        out = tmp_path / "results" / "cells" / group
+        out.mkdir(parents=True)
+        cells = [_record(s, accuracy(s)) for s in specs if (s.label, s.seed) != drop]
+        (out / "cells.json").write_text(json.dumps({"group": group, "cells": cells}))
+
+
+def _tables(tmp_path: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, str(ROOT / "stages" / "tables.py")],
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"},
+        capture_output=True,
+        text=True,
+    )
+
+
+def test_tables_over_seeds(tmp_path):
+    rng = np.random.default_rng(0)
+    shift = {s: rng.normal(0, 3) for s in SEEDS}  # shared within a seed
+    # FedNova is FedAvg exactly (the A/A pair); FOGL is 5 points better than its base
+    noise = {}
+
+    def accuracy(spec):
+        base = spec.method if spec.method != "fednova" else "fedavg"
+        key = (base, spec.r, spec.backbone, spec.init, spec.seed)
+        noise.setdefault(key, rng.normal(0, 2))
+        return 50.0 + shift[spec.seed] + noise[key] + (5.0 if spec.variant != "none" else 0.0)
+
+    _write(tmp_path, accuracy)
+    done = _tables(tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert "A/A check inconclusive, as it must be" in done.stdout
+    with (tmp_path / "reports" / "tables" / "table2.csv").open() as f:
+        rows = {(r["algorithm"], r["column"]): r for r in csv.DictReader(f)}
+    fedavg = rows[("FedAvg", "IID")]
+    assert fedavg["n_seeds"] == "3" and float(fedavg["ci95"]) > 0
+    assert rows[("FedAvg", "IID")]["mean"] == rows[("FedNova", "IID")]["mean"]
+    claims = json.loads((tmp_path / "reports" / "tables" / "claims.json").read_text())
+    # +5 in every seed: holds, with a zero interval
+    (table3,) = [c for c in claims if c["claim"].startswith("Table III: FOGL's mean gain")]
+    assert table3["verdict"] == "holds" and table3["ours_mean"] == pytest.approx(5.0)
+    (aa,) = [c for c in claims if c["aa_check"]]
+    assert aa["ours_mean"] == 0.0 and aa["verdict"] == "inconclusive" and aa["aa_passed"]
+    md = (tmp_path / "reports" / "tables" / "table2.md").read_text()
+    assert " ± " in md and "1292 test images" in md and "1.4 points" in md
+    assert "holds" in (tmp_path / "reports" / "tables" / "claims.md").read_text()
+
+
+def test_a_missing_run_is_named(tmp_path):
+    spec = sweep_groups(SEEDS)["table3"][5]
+    _write(tmp_path, lambda s: 50.0, drop=(spec.label, 2))
+    done = _tables(tmp_path)
+    assert done.returncode == 2
+    assert f"no result of {spec.label}|seed=2" in done.stderr
+    assert not (tmp_path / "reports" / "tables").exists()
