@@ -67,6 +67,7 @@ def main() -> None:
             str(ROOT / "params.yaml"),
             str(ROOT / "data/prepared/cornell"),
             overrides=tuple(overrides.items()),
+            heldout_dir=str(ROOT / "data/prepared/cornell-heldout"),  # the tables' test set
         )
         results = run_cells(CELLS, job, workers, desc=name)
         rows.append((name, [r.accuracy for r in results], sum(r.seconds for r in results)))
