@@ -175,3 +175,10 @@ def test_longest_cells_are_scheduled_first():
     costs = [relative_cost(specs[i]) for i in order]
     assert costs == sorted(costs, reverse=True)
     assert specs[order[0]].backbone == "resnet50" and specs[order[-1]].backbone != "resnet50"
+
+
+def test_a_zero_accuracy_is_a_value_not_a_gap():
+    from fogl.reporting.claims import light_close_to_full
+
+    zeros = {k: (None if v is None else 0.0) for k, v in load_paper().items()}
+    assert light_close_to_full(zeros)[1] == 0.0

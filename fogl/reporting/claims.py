@@ -102,13 +102,13 @@ def kd_beats_average(v: Values) -> tuple[str, float]:
 
 
 def light_close_to_full(v: Values) -> tuple[str, float]:
-    diffs = [
-        (_get(v, 3, f"FOGL-{s}", c) or np.nan) - (_get(v, 3, f"FOGL-{s}-l", c) or np.nan)
+    pairs = [
+        (_get(v, 3, f"FOGL-{s}", c), _get(v, 3, f"FOGL-{s}-l", c))
         for s, _ in BASES
         for c in COLUMNS
     ]
     return "Table III: FOGL-l is close to FOGL (mean drop of FOGL-l, points; paper: 0.90)", _mean(
-        x for x in diffs if not np.isnan(x)
+        a - b for a, b in pairs if a is not None and b is not None
     )
 
 
