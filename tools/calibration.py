@@ -208,7 +208,7 @@ def write_report(per_seed, names, matrix, seeds, command, minutes) -> str:
         f"budget): {ivs['transfer_own'].text()} on its own category, "
         f"{ivs['transfer_other'].text()} on the others.",
         "",
-        "![mean transfer matrix](../figures/calibration_transfer.png)",
+        "![mean transfer matrix](figures/calibration_transfer.png)",
         "",
         "Leave-one-category-out per category (mean over the seeds):",
         "",
