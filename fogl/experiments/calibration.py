@@ -16,7 +16,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..data.prepared import PreparedDataset
 from ..federated.baselines import train_oracle
 from ..federated.data import GraspData
 from ..federated.environment import Schedule, build_environment
@@ -124,7 +123,3 @@ def central_accuracy(settings: Settings, data: Datasets, split: Split, seed: int
 def seed_partition(settings: Settings, data: Datasets, seed: int) -> dict:
     """The seed's IID partition (the Oracle's)."""
     return partition_for(data.cornell, settings.with_seed(seed).partition, 0.0)
-
-
-def categories_of(prepared: PreparedDataset | None) -> list[str]:
-    return [] if prepared is None else prepared.categories

@@ -46,7 +46,8 @@ class Datasets:
         heldout_dir: str | Path | None = None,
     ) -> Datasets:
         """The prepared folders; a Jacquard folder that does not exist and a held-out folder
-        without images (``data.cornell_heldout_dir: ""``) are left out."""
+        without images (the prepare stage's where ``<cornell_dir>/heldout`` is absent) are left
+        out."""
         has_jacquard = jacquard_dir is not None and Path(jacquard_dir).exists()
         has_heldout = heldout_dir is not None and (Path(heldout_dir) / "rgb.npy").exists()
         return cls(
