@@ -16,6 +16,7 @@ from fogl.data.synthetic import (
     write_cornell_plans,
     write_synthetic_jacquard,
 )
+from fogl.data.synthetic.grasps import union
 from fogl.grasp import rectangles_to_grasps
 
 PLAN = default_cornell_plan(seed=0, views_per_object=4)
@@ -118,3 +119,19 @@ def test_heldout_views_are_new_views_of_the_same_instances(tmp_path):
     assert len(index_cornell(tmp_path / "heldout")) == 4
     assert DataConfig(tmp_path, tmp_path, None, "perfect").heldout_dir == tmp_path / "heldout"
     assert DataConfig(tmp_path / "heldout", tmp_path, None, "perfect").heldout_dir is None
+
+
+def test_union_keeps_every_part_in_turn():
+    # two parts with 5 and 2 candidate grasps: 4-8 are kept, taking the parts in turn, so both
+    # of the second part's are always in (k >= 4) and the first part fills the rest
+    def part(name, n):
+        return lambda rng, values: [(name, i) for i in range(n)]
+
+    sizes = set()
+    for seed in range(30):
+        kept = union(part("a", 5), part("b", 2))(np.random.default_rng(seed), {})
+        names = [k[0] for k in kept]
+        assert names.count("b") == 2 and 4 <= len(kept) <= 7
+        assert len(set(kept)) == len(kept)  # no grasp twice
+        sizes.add(len(kept))
+    assert sizes == {4, 5, 6, 7}

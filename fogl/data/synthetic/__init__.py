@@ -6,11 +6,12 @@ real data:
 * **Cornell** (:func:`write_synthetic_cornell`): 885 top-down RGB-D images of 640x480 on a white
   tabletop, with the real dataset's ids, object names and image counts, so the shipped category map
   gives Table I's 22 categories and counts. Each image shows one object drawn with its
-  *category's* geometry, colours, depth profile and grasp convention (e.g. bottles are grasped
-  across the body, cups on the rim, toothbrushes at the handle end, sponges squeezed lengthwise),
-  with 3-6 positive rectangles (Cornell averages about 5).
-* **Held-out views** (:func:`write_synthetic_heldout`): new views (pose, light) of every Cornell
-  object instance, in a Cornell-layout folder of their own: a test set of the image-wise kind,
+  *category's* geometry, colours and depth profile, its positive rectangles on every part a
+  gripper can take (e.g. bottles across the body or the neck, cups on the rim or around the body,
+  toothbrushes at the handle end, sponges squeezed lengthwise or across), 3-8 of them (Cornell
+  averages about 5.8).
+* **Held-out views** (:func:`write_synthetic_heldout`): new views (pose, light) of every
+  robot-category Cornell object instance, in a Cornell-layout folder of their own: a test set of the image-wise kind,
   large enough to measure with, that leaves the 885 images, the Table I counts and the splits as
   they are.
 * **Jacquard** (:func:`write_synthetic_jacquard`): 1024x1024 scenes of CAD-like objects on a grey

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .grasps import Across, AcrossBar, Along, Rim, Through, grasp, n_grasps, opening
+from .grasps import Across, AcrossBar, Along, Rim, Through, grasp, n_grasps, opening, union
 from .shapes import (
     ObjectModel,
     Recipe,
@@ -73,8 +73,10 @@ BOTTLE = Recipe(
         rect(0.41 * v.L, 0, 0.08 * v.L, 0.2 * v.W, v.body, v.h * 0.75, "round"),  # neck
         rect(0.49 * v.L, 0, 0.035 * v.L, 0.26 * v.W, v.cap, v.h * 0.78, "round"),
     ],
-    # across the body, never at the neck
-    grasps=Across(-0.4 * v.L, 0.12 * v.L, width=v.W),
+    # across the body or the neck, never at the cap
+    grasps=union(
+        Across(-0.4 * v.L, 0.12 * v.L, width=v.W), Across(0.34 * v.L, 0.47 * v.L, width=0.4 * v.W)
+    ),
 )
 
 BOX = Recipe(
@@ -90,8 +92,10 @@ BOX = Recipe(
         rect(0, 0, v.L / 2, v.W / 2, v.c, v.h),
         rect(v.label_x * v.L, 0, 0.25 * v.L, 0.3 * v.W, v.label, v.h),
     ],
-    # grasped end to end, along its length
-    grasps=Along(-0.3 * v.W, 0.3 * v.W, length=v.L),
+    # end to end along its length, or across its width
+    grasps=union(
+        Along(-0.3 * v.W, 0.3 * v.W, length=v.L), Across(-0.3 * v.L, 0.3 * v.L, width=v.W)
+    ),
     symmetric=True,
 )
 
@@ -137,8 +141,8 @@ CUP = Recipe(
         ellipse(0, 0, v.R - v.t, v.R - v.t, v.inside, v.h * 0.25),
         ring(0, 0, v.R, v.R - v.t, v.c, v.h),
     ],
-    # on the rim (the handle is no grasp)
-    grasps=Rim(v.R - v.t / 2),
+    # on the rim, or around the body (the handle is no grasp)
+    grasps=union(Rim(v.R - v.t / 2), Through(2 * v.R, margin=(1.1, 1.25), jitter=2.0)),
 )
 CUP_HANDLE = ring(v.R + 9, 0, 15, 8, v.c, v.h * 0.8)
 CUP_HANDLE_ODDS = 0.3  # of a cup or bowl other than a mug (mugs always have one)
@@ -218,8 +222,10 @@ SNACK = Recipe(
         rect(-v.L / 2 + 4, 0, 5, v.W / 2 + 2, v.crimp, v.h * 0.3),
         rect(v.L / 2 - 4, 0, 5, v.W / 2 + 2, v.crimp, v.h * 0.3),
     ],
-    # pinched at the crimped ends, along its length
-    grasps=Along(-0.25 * v.W, 0.25 * v.W, length=v.L),
+    # pinched at the crimped ends, along its length, or across it
+    grasps=union(
+        Along(-0.25 * v.W, 0.25 * v.W, length=v.L), Across(-0.3 * v.L, 0.3 * v.L, width=v.W)
+    ),
     symmetric=True,
 )
 
@@ -235,8 +241,11 @@ SPONGE = Recipe(
         rect(0, 0, v.L / 2, v.W / 2, v.top, v.h),
         rect(-0.3 * v.L, 0, 0.2 * v.L, v.W / 2, v.pad, v.h * 1.05),
     ],
-    # squeezed lengthwise: the opening spans the sponge's length
-    grasps=Along(-0.3 * v.W, 0.3 * v.W, length=v.L, jitter=2, turn=0.05, margin=(1.1, 1.2)),
+    # squeezed lengthwise (the opening spans the sponge's length) or across its width
+    grasps=union(
+        Along(-0.3 * v.W, 0.3 * v.W, length=v.L, jitter=2, turn=0.05, margin=(1.1, 1.2)),
+        Across(-0.3 * v.L, 0.3 * v.L, width=v.W),
+    ),
     symmetric=True,
 )
 
@@ -323,7 +332,8 @@ CAP = Recipe(
         ),
         ellipse(0, 0, v.R, v.R, v.c, v.h, "dome"),
     ],
-    grasps=visor_grasps,
+    # by the visor, or squeezing the (soft) crown across
+    grasps=union(visor_grasps, Through(2 * v.R, margin=(1.05, 1.15), jitter=2.0)),
 )
 # A straw hat: a crown on a wide brim, grasped on the brim all around.
 STRAW_HAT = replace(
@@ -349,8 +359,10 @@ ELECTRONICS = Recipe(
         rect(-0.12 * v.L, 0, 0.3 * v.L, 0.38 * v.W, v.screen, v.h * 1.02),
         ellipse(0.33 * v.L, 0, 0.07 * v.L, 0.07 * v.L, v.button, v.h * 1.04),
     ],
-    # held end to end, along its length
-    grasps=Along(-0.3 * v.W, 0.3 * v.W, length=v.L),
+    # held end to end along its length, or across its width
+    grasps=union(
+        Along(-0.3 * v.W, 0.3 * v.W, length=v.L), Across(-0.3 * v.L, 0.3 * v.L, width=v.W)
+    ),
 )
 
 
@@ -386,7 +398,12 @@ GLASSES = Recipe(
         )
     ]
     + [rect(0, -v.R * 0.2, 7, 3.5, v.frame, v.h)],  # bridge
-    grasps=bridge_grasps,
+    # at the bridge, or across either rim (top to bottom)
+    grasps=union(
+        bridge_grasps,
+        Across(-1.5 * v.R - 6, -0.5 * v.R - 6, width=2 * v.R + 6),
+        Across(0.5 * v.R + 6, 1.5 * v.R + 6, width=2 * v.R + 6),
+    ),
 )
 GOGGLES = replace(GLASSES, draws={**GLASSES.draws, "lens": palette((60, 110, 150), 15)})
 
@@ -419,8 +436,10 @@ LOCK = Recipe(
         rect(0, 0, v.hl, v.hw, v.body, v.h),
         ellipse(v.hl * 0.3, 0, 3, 3, (60, 60, 60), v.h * 1.01),  # keyhole
     ],
-    # squeezed from the shackle side to the bottom, along the body
-    grasps=Along(-0.4 * v.hw, 0.4 * v.hw, length=2 * v.hl),
+    # squeezed from the shackle side to the bottom, along the body, or across it
+    grasps=union(
+        Along(-0.4 * v.hw, 0.4 * v.hw, length=2 * v.hl), Across(-0.6 * v.hl, 0.6 * v.hl, 2 * v.hw)
+    ),
 )
 
 PEN = Recipe(
@@ -458,8 +477,8 @@ SHOE = Recipe(
         ellipse(-0.02 * v.L, 0, 0.44 * v.L, 0.42 * v.W, v.c, v.upper_h, "dome"),
         ellipse(-0.28 * v.L, 0, 0.13 * v.L, 0.25 * v.W, shade(v.c, 0.35), 0.05),  # opening
     ],
-    # at the heel
-    grasps=Across(-0.42 * v.L, -0.25 * v.L, width=0.85 * v.W),
+    # across the foot, anywhere from the heel to the toe box
+    grasps=Across(-0.42 * v.L, 0.3 * v.L, width=0.85 * v.W),
 )
 FLIP_FLOP = replace(
     SHOE,
@@ -479,7 +498,11 @@ TAPE = Recipe(
         h=uniform(0.03, 0.05),
     ),
     parts=[ring(0, 0, v.R, v.r, v.c, v.h), ring(0, 0, v.r + 3, v.r, shade(v.c, 0.6), v.h * 1.01)],
-    grasps=Rim((v.R + v.r) / 2, opening_range=(v.R - v.r + 22, v.R - v.r + 32)),
+    # on the wall, or around the whole roll
+    grasps=union(
+        Rim((v.R + v.r) / 2, opening_range=(v.R - v.r + 22, v.R - v.r + 32)),
+        Through(2 * v.R, margin=(1.1, 1.25), jitter=2.0),
+    ),
     symmetric=True,
 )
 
