@@ -25,7 +25,7 @@ data:
 generate:
   seed: 0                        # the synthetic benchmark drawn (objects, poses, renders)
   cornell_views_per_object: 4    # images per synthetic object instance (Cornell: ~3.7)
-  heldout_views_per_object: 5    # held-out test views per instance: 230 x 5 = 1150 images
+  heldout_views_per_object: 6    # held-out test views per robot-category instance: 184 x 6 = 1104
   jacquard_objects: 100
   jacquard_scenes_per_object: 2
   workers: 2

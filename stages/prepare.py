@@ -13,6 +13,7 @@ import numpy as np
 
 from fogl.cli import progress, run
 from fogl.config import DataConfig, Params, PrepareConfig
+from fogl.data.categories import OTHERS
 from fogl.data.prepare import prepare_cornell_folder, prepare_jacquard_folder
 from fogl.data.prepared import write_prepared
 from fogl.io import atomic_dir, write_json
@@ -43,6 +44,7 @@ def main() -> None:
             cfg.size_px,
             data.category_map,
             progress("prepare held-out", "img"),
+            skip_categories=OTHERS,  # scored with the test split, which has no "others"
         )
     jacquard = prepare_jacquard_folder(
         data.jacquard_dir,

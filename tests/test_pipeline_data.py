@@ -20,10 +20,14 @@ def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
     run(["dvc", "repro", "partition", "data_report", "synthetic_report"], repo)
     raw = repo / "data" / "raw"
     size = tree_size_bytes(raw)
-    # about 77 MB of Cornell-layout images, 100 MB of held-out views, 61 MB of Jacquard scenes
+    # about 77 MB of Cornell-layout images, 94 MB of held-out views, 61 MB of Jacquard scenes
     assert size <= 280e6, f"synthetic data takes {size / 1e6:.1f} MB on disk"
     assert len(list((raw / "synthetic-cornell").glob("[0-9][0-9]/pcd*r.png"))) == 885
-    assert len(list((raw / "synthetic-cornell" / "heldout").glob("*/pcd*r.png"))) == 1150
+    # 6 new views of each of the 184 robot-category instances; the server's "others" get none
+    assert len(list((raw / "synthetic-cornell" / "heldout").glob("*/pcd*r.png"))) == 1104
+    with (repo / "data" / "prepared" / "cornell-heldout" / "index.csv").open() as f:
+        held = {row["category"] for row in csv.DictReader(f)}
+    assert len(held) == 20 and not held & {"home_others", "office_others"}
     table = (repo / "reports" / "recategorisation.md").read_text()
     assert "885 images" in table and "(paper" not in table  # Table I counts reproduced
     assert (repo / "reports" / "figures" / "synthetic_contact_sheet.png").stat().st_size > 10_000

@@ -31,7 +31,7 @@ def _record(spec, accuracy: float) -> dict:
         **asdict(spec),
         "cell": spec.label,
         "accuracy": accuracy,
-        "n_test": 1292,
+        "n_test": 1246,
         "bytes_down": 10,
         "bytes_up": 5,
         "history": [{"round": 0, "accuracy": accuracy}],
@@ -87,7 +87,7 @@ def test_tables_over_seeds(tmp_path):
     (aa,) = [c for c in claims if c["aa_check"]]
     assert aa["ours_mean"] == 0.0 and aa["verdict"] == "inconclusive" and aa["aa_passed"]
     md = (tmp_path / "reports" / "tables" / "table2.md").read_text()
-    assert " ± " in md and "1292 test images" in md and "1.4 points" in md
+    assert " ± " in md and "1246 test images" in md and "1.4 points" in md
     assert "holds" in (tmp_path / "reports" / "tables" / "claims.md").read_text()
 
 

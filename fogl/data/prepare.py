@@ -20,8 +20,9 @@ def prepare_cornell_folder(
     size_px: int,
     category_map: str | Path | None = None,
     progress=None,
+    skip_categories: tuple[str, ...] = (),
 ) -> dict:
-    """Prepare every image of a Cornell-layout folder.
+    """Prepare every image of a Cornell-layout folder, but those of ``skip_categories``.
 
     Returns:
         dict with ``rgb``, ``depth``, ``rectangles`` (lists, one entry per image), ``index`` (rows
@@ -49,6 +50,7 @@ def prepare_cornell_folder(
         source=f"{root}/z.txt",
     )
     out = {"rgb": [], "depth": [], "rectangles": [], "index": []}
+    images = [im for im in images if categories[im.image_id].category not in skip_categories]
     for im in progress(images) if progress else images:
         sample = read_cornell_image(im, issues)
         rgb, depth, rects = prepare_image(

@@ -98,8 +98,11 @@ def test_jacquard_layout_reads_back(tmp_path):
 
 def test_heldout_views_are_new_views_of_the_same_instances(tmp_path):
     heldout = plan_heldout(PLAN, 3)
-    instances = {p.object_id: (p.object_name, p.category) for p in PLAN}
-    assert len(heldout) == 3 * len(instances)
+    # every robot-category instance; the server's "others" are never scored, so get no views
+    instances = {
+        p.object_id: (p.object_name, p.category) for p in PLAN if "others" not in p.category
+    }
+    assert len(instances) == 184 and len(heldout) == 3 * len(instances)
     assert {p.object_id: (p.object_name, p.category) for p in heldout} == instances
     assert len({p.image_id for p in heldout}) == len(heldout) and heldout[0].image_id == 100
     # a held-out view draws its own pose: the same instance, another image

@@ -19,7 +19,7 @@ import numpy as np
 
 from ...errors import DataError
 from ...grasp import grasps_to_rectangles, rectangles_to_grasps
-from ..categories import DEFAULT_MAP, load_category_map
+from ..categories import DEFAULT_MAP, OTHERS, load_category_map
 from ..cornell import write_cornell_image
 from . import streams
 from .categories import build_instance
@@ -152,10 +152,11 @@ def default_cornell_plan(seed: int, views_per_object: int) -> list[CornellImageP
 
 
 def plan_heldout(plans: list[CornellImagePlan], views_per_object: int) -> list[CornellImagePlan]:
-    """``views_per_object`` new views of every object instance of ``plans`` (the same instance:
-    size, shape and colour; a new pose and light), ids from 0100 in instance order. They form a
-    test set of the image-wise kind: the instances are the training set's, the views are not."""
-    instances = {p.object_id: p for p in plans}
+    """``views_per_object`` new views of every robot-category object instance of ``plans`` (the
+    same instance: size, shape and colour; a new pose and light), ids from 0100 in instance order.
+    They form a test set of the image-wise kind: the instances are the training set's, the views
+    are not. The ``others`` (the server's set, never in the test split) get none."""
+    instances = {p.object_id: p for p in plans if p.category not in OTHERS}
     ids = iter(range(100, 100 + views_per_object * len(instances)))
     return [
         CornellImagePlan(next(ids), i, p.object_name, p.category, view, heldout=True)
