@@ -67,9 +67,10 @@ def test_tiny_pipeline_end_to_end(tmp_path):
         assert records["cells"] and all("seconds" not in c for c in records["cells"])
         timing = json.loads((repo / "results" / "timing" / f"{table}.json").read_text())
         assert set(timing) == {f"{c['cell']}|seed={c['seed']}" for c in records["cells"]}
-        # every run is scored on the split's test images and the held-out views
-        n_test = {c["n_test"] for c in records["cells"]}
-        assert len(n_test) == 1 and n_test.pop() > 230
+        # every run is scored on the split's test images and the held-out views (one view of
+        # each of the 184 robot-category instances here)
+        split = json.loads((repo / "data" / "shards" / "seed-0" / "shards.json").read_text())
+        assert {c["n_test"] for c in records["cells"]} == {len(split["test"]) + 184}
     side = (repo / "reports" / "tables" / "paper_vs_ours.md").read_text()
     assert "The paper's claims, checked" in side and "92.16" in side
     assert "| fogl-fedavg r=1 |" in (repo / "reports" / "tables" / "fogl_summary.md").read_text()

@@ -11,9 +11,9 @@ real data:
   toothbrushes at the handle end, sponges squeezed lengthwise or across), 3-8 of them (Cornell
   averages about 5.8).
 * **Held-out views** (:func:`write_synthetic_heldout`): new views (pose, light) of every
-  robot-category Cornell object instance, in a Cornell-layout folder of their own: a test set of the image-wise kind,
-  large enough to measure with, that leaves the 885 images, the Table I counts and the splits as
-  they are.
+  robot-category Cornell object instance, in a Cornell-layout folder of their own: a test set of
+  the image-wise kind, large enough to measure with, that leaves the 885 images, the Table I
+  counts and the splits as they are.
 * **Jacquard** (:func:`write_synthetic_jacquard`): 1024x1024 scenes of CAD-like objects on a grey
   textured floor (the domain gap of the paper's Exp 3), with perfect and stereo depth, a mask, and
   Jacquard grasp lines with several jaw sizes per grasp.
