@@ -50,7 +50,9 @@ model:
   jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)
 
 train:
-  rounds: 6                # communication rounds R (paper: 50)
+  rounds: 6                # communication rounds R (paper: 50); FedAvg IID still gains 7 points
+                           # to 12 rounds and 3 to 24 (reports/convergence.md); 6 is what the time
+                           # allows on CPUs: one seed of all tables took 122 min on two cores
   local_epochs: 3          # local epochs E per round (paper: 5)
   batch_size: 4
   optimizer: adam          # adam | sgd
