@@ -14,6 +14,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/focus.py
@@ -207,6 +208,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/focus.py
@@ -262,6 +264,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/focus.py
@@ -299,6 +302,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/focus.py
@@ -337,6 +341,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/focus.py
@@ -413,6 +418,7 @@ stages:
         - fogl/data/cornell_objects.csv
         - fogl/data/partition.py
         - fogl/data/prepared.py
+        - fogl/data/views.py
         - fogl/errors.py
         - fogl/experiments/__init__.py
         - fogl/experiments/cache.py
@@ -469,6 +475,7 @@ stages:
       - fogl/data/cornell_objects.csv
       - fogl/data/partition.py
       - fogl/data/prepared.py
+      - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/paper.py

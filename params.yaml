@@ -84,13 +84,20 @@ server:
 
 fogl:
   beta: 10                 # elimination patience (percentage points), eq. (2)
-  gamma: 3                 # Step 1 ends after the same clustering gamma rounds in a row
-  step1_max_rounds: 3       # cap on Step 1; must leave rounds for Step 2 (< train.rounds)
-  bandwidth: estimate      # mean-shift bandwidth (points), or estimate it from bandwidth_quantile
-  bandwidth_quantile: 0.3
+  gamma: 3                 # Step 1 ends once one clustering result has been seen more than gamma
+                           # times (not necessarily in a row)
+  step1_max_rounds: 5      # cap on Step 1; must leave rounds for Step 2 (< train.rounds). When it
+                           # ends Step 1, Step 2 drops the robots eliminated in most Step-1 rounds
+  views: 8                 # exact views (90-degree turns, mirror images) each validation image is
+                           # scored under in the cross-evaluation, 1..8
+  bandwidth: estimate      # mean-shift bandwidth (points), or estimate it:
+  bandwidth_quantile: 0.3  #   mean distance to the quantile-th nearest other robot (>= 1st)...
+  bandwidth_noise_floor: 2.0  # ...but at least this x the robots' measurement-noise distance
   aux_margin: 10           # eliminate models this many points below the mean on the server set
   aux_chunks: 4            # auxiliary profile: accuracy on this many chunks of the server set
-  aux_eval_images: 64      # server images each local model is scored on (fixed, seeded); 0 = all
+  aux_eval_images: 256     # server images each local model is scored on (fixed, seeded; 0 = all):
+                           # all 168 "others" in Exp 2, 256 of 1800 Jacquard scenes in Exp 3
+  light_elimination: auxiliary  # FOGL-l eliminates by the server-set rule (auxiliary) or not (none)
   ensemble: uniform        # uniform | size
 
 regressors:                # Exp 5's AlexNet and ResNet-50: their own, much smaller budget at this scale

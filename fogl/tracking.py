@@ -117,6 +117,9 @@ def git_commit(root: Path | None = None) -> str:
         return "unknown"
 
 
+_ENDED_BY = {True: "stopping rule", False: "cap"}
+
+
 def _tags(stage: str, extra: dict | None = None) -> dict:
     tags = {
         "git_commit": git_commit(),
@@ -157,6 +160,8 @@ def settings_params(settings) -> dict:
         "gamma": settings.fogl.gamma,
         "step1_max_rounds": settings.fogl.step1_max_rounds,
         "bandwidth": settings.fogl.bandwidth,
+        "bandwidth_noise_floor": settings.fogl.bandwidth_noise_floor,
+        "views": settings.fogl.views,
         "aux_margin": settings.fogl.aux_margin,
     }
 
@@ -311,10 +316,11 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
                 ("test_accuracy", h["accuracy"], step),
                 ("n_clusters", len({k for k in r["labels"] if k >= 0}), step),
                 ("n_eliminated", len(r["eliminated"]), step),
+                ("bandwidth", r["bandwidth"], step),
             ]
-        _log_batch(client, step1.info.run_id, metrics, {"rounds": fogl["step1_rounds"]})
-        # every round's M is in step1.json; one picture (the last round, which Step 2 used) is
-        # enough
+        params = {"rounds": fogl["step1_rounds"], "ended_by": _ENDED_BY[fogl["step1_by_rule"]]}
+        _log_batch(client, step1.info.run_id, metrics, params)
+        # every round's M is in step1.json; one picture (the last round's) is enough
         client.log_artifact(step1.info.run_id, str(tmp / "step1.json"))
         if (tmp / "cross_evaluation.png").exists():
             client.log_artifact(step1.info.run_id, str(tmp / "cross_evaluation.png"))

@@ -35,11 +35,12 @@ def main() -> None:
                 progress(f"step 1 seed {focus.spec.seed}"),
             )
             save_step1(seed_path(tmp, focus.spec.seed), step1)
-            last = step1.rounds[-1]
-            clusters = len({label for label in last.labels if label >= 0})
+            clusters = len({label for label in step1.labels if label >= 0})
+            out = [r for r, label in zip(focus.env.robots, step1.labels) if label < 0]
+            ended = "the rule" if step1.stopped_by_rule else "the cap"
             lines.append(
-                f"seed {focus.spec.seed}: {len(step1.history)} rounds, {clusters} clusters, "
-                f"eliminated {sorted(last.eliminated)}, global model "
+                f"seed {focus.spec.seed}: {len(step1.history)} rounds (ended by {ended}), "
+                f"{clusters} clusters, eliminated {[r.id for r in out]}, global model "
                 f"{step1.history[-1].accuracy:.2f}%"
             )
     print("step1: " + "; ".join(lines))

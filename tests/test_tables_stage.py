@@ -25,6 +25,11 @@ def _record(spec, accuracy: float) -> dict:
             "clusters": [[0, 1], [2]],
             "dominant_categories": ["a", "b", "c"],
             "step1_rounds": 2,
+            "step1_by_rule": spec.seed != 1,
+            "step1": [
+                {"eliminated": {"1": 0}, "bandwidth": 40.0},
+                {"eliminated": {}, "bandwidth": 60.0},
+            ],
             "eliminated": [],
         }
     return {

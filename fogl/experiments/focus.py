@@ -63,6 +63,8 @@ def save_step1(out: Path, step1: Step1Outcome) -> None:
     record = {
         "history": [asdict(h) for h in step1.history],
         "rounds": [asdict(r) for r in step1.rounds],
+        "labels": step1.labels,
+        "stopped_by_rule": step1.stopped_by_rule,
     }
     write_json(out / "record.json", record)
 
@@ -76,4 +78,6 @@ def load_step1(path: Path) -> Step1Outcome:
         torch.load(model, weights_only=True),
         [RoundRecord(**h) for h in record["history"]],
         [Step1Round(**r) for r in record["rounds"]],
+        record["labels"],
+        record["stopped_by_rule"],
     )

@@ -118,6 +118,7 @@ def fogl_record(env: Environment, res: FoglResult) -> dict:
     return {
         "cluster_accuracy": [accuracy(env.model, s, env.test) for s in res.cluster_states],
         "step1_rounds": res.step1_rounds,
+        "step1_by_rule": res.step1_by_rule,
         "clusters": res.clusters,
         "eliminated": res.eliminated,
         "cluster_weights": res.cluster_weights,

@@ -8,10 +8,11 @@ from pathlib import Path
 
 from ..config import Params, PartitionConfig, run_seeds, working_size
 from ..data.augment import AugmentConfig
+from ..data.views import N_VIEWS
 from ..errors import ConfigError
 from ..federated.server import DistillConfig
 from ..federated.training import OPTIMIZERS, PRECISIONS, TrainConfig
-from ..method.fogl import ENSEMBLE_WEIGHTS, FoglConfig
+from ..method.fogl import ENSEMBLE_WEIGHTS, LIGHT_ELIMINATION, FoglConfig
 from ..models import ModelConfig
 
 
@@ -120,6 +121,10 @@ class Settings:
             step1_max_rounds=f.get("step1_max_rounds", int, low=1),
             bandwidth=None if bandwidth is None else float(bandwidth),
             bandwidth_quantile=f.get("bandwidth_quantile", float, low=0.0, high=1.0, low_open=True),
+            bandwidth_noise_floor=f.get("bandwidth_noise_floor", float, low=0.0),
+            views=f.get("views", int, low=1, high=N_VIEWS),
+            light_elimination=f.get("light_elimination", str, choices=LIGHT_ELIMINATION)
+            == "auxiliary",
             aux_margin=f.get("aux_margin", float, low=0.0),
             aux_chunks=f.get("aux_chunks", int, low=1),
             ensemble=f.get("ensemble", str, choices=ENSEMBLE_WEIGHTS),

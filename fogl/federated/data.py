@@ -11,6 +11,7 @@ import torch
 
 from ..data.augment import network_input
 from ..data.prepared import PreparedDataset
+from ..data.views import N_VIEWS, view_images, view_rectangles
 
 
 @dataclass
@@ -38,6 +39,20 @@ class GraspData:
     def subset(self, idx: Sequence[int]) -> GraspData:
         idx = np.asarray(idx, dtype=np.int64)
         return GraspData(self.inputs[torch.from_numpy(idx)], self.rectangles[idx], self.rows[idx])
+
+    def views(self, k: int) -> GraspData:
+        """The first ``k`` exact views of every image (:mod:`fogl.data.views`), view-major: view
+        ``v`` of image ``n`` is entry ``v * len(self) + n``."""
+        if not 1 <= k <= N_VIEWS:
+            raise ValueError(f"the number of views is 1..{N_VIEWS}, got {k}")
+        if k == 1:
+            return self
+        size = self.inputs.shape[-1]
+        return GraspData(
+            torch.cat([view_images(self.inputs, v) for v in range(k)]),
+            np.concatenate([view_rectangles(self.rectangles, v, size) for v in range(k)]),
+            np.tile(self.rows, k),
+        )
 
     @staticmethod
     def concat(parts: Sequence[GraspData]) -> GraspData:

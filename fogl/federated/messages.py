@@ -26,9 +26,11 @@ class LocalUpdate:
 
 @dataclass
 class EvaluationRequest:
-    """Server -> robot for FOGL's cross-evaluation: models under opaque tokens."""
+    """Server -> robot for FOGL's cross-evaluation: models under opaque tokens, each to be scored
+    on this many exact views of every validation image."""
 
     models: dict[str, State]
+    views: int = 1
 
 
 @dataclass

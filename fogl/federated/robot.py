@@ -61,11 +61,10 @@ class Robot:
         )
 
     def evaluate(self, model: GraspModel, request: EvaluationRequest) -> EvaluationReport:
-        """Validation accuracy (percent) of every received model, reported under its token."""
+        """Validation accuracy (percent) of every received model on the request's views of the
+        validation images, reported under its token."""
+        data = self.validation.views(request.views)
         return EvaluationReport(
             self.id,
-            {
-                token: accuracy(model, state, self.validation)
-                for token, state in request.models.items()
-            },
+            {token: accuracy(model, state, data) for token, state in request.models.items()},
         )

@@ -12,11 +12,13 @@
 4. mean-shift clustering of the non-eliminated robots on their rows of ``M`` (plus their
    auxiliary profiles; FOGL-l: the profiles alone).
 
-Step 1 ends when the same clustering (eliminated robots included) has been seen ``gamma`` rounds
-in a row, or after ``step1_max_rounds``. **Step 2**: eliminated robots leave; each cluster runs the
-base algorithm from the Step-1 global model for the remaining rounds (KD algorithms distil toward
-their own cluster); clusters advance in lockstep so the ensemble can be scored every round. The
-final model averages the cluster models' raw outputs (optionally weighted by training images).
+Step 1 ends when one clustering result (each eliminated robot's slot in its replacement's
+cluster) has been seen more than ``gamma`` times, or after ``step1_max_rounds`` (then Step 2
+drops the robots eliminated in most Step-1 rounds). **Step 2**: eliminated robots leave; each
+cluster runs the base algorithm from the Step-1 global model for the remaining rounds (KD
+algorithms distil toward their own cluster); clusters advance in lockstep so the ensemble can be
+scored every round. The final model averages the cluster models' raw outputs (optionally weighted
+by training images).
 """
 
 from __future__ import annotations
@@ -40,13 +42,14 @@ from ..federated.messages import (
 )
 from ..federated.robot import Robot
 from ..models import GraspModel
-from .clustering import canonical_labels, mean_shift_labels
+from .clustering import canonical_labels, choose_bandwidth, mean_shift_labels
 from .elimination import eliminate
 
 # Bytes per reported accuracy (float32) in a robot's evaluation report.
 ACCURACY_BYTES = 4
 _STREAM_TOKENS, _STREAM_CHUNKS = 501, 502
 ENSEMBLE_WEIGHTS = ("uniform", "size")
+LIGHT_ELIMINATION = ("auxiliary", "none")  # FOGL-l: the auxiliary rule eliminates, or nothing does
 
 
 @dataclass(frozen=True)
@@ -54,13 +57,16 @@ class FoglConfig:
     """FOGL's knobs (params.yaml section ``fogl``, which holds their defaults)."""
 
     beta: float  # elimination patience (percentage points), eq. (2)
-    gamma: int  # Step 1 ends after the same clustering gamma rounds in a row
+    gamma: int  # Step 1 ends once one clustering result has been seen more than gamma times
     step1_max_rounds: int  # cap on Step 1 (must leave rounds for Step 2)
     bandwidth: float | None  # mean-shift bandwidth (percentage points); None = estimate
-    bandwidth_quantile: float  # quantile of pairwise distances for the estimated bandwidth
+    bandwidth_quantile: float  # neighbour quantile of the estimated bandwidth
+    bandwidth_noise_floor: float  # estimated bandwidth >= this x the features' noise distance
+    views: int  # exact views (fogl.data.views) each validation image is scored under
     aux_margin: float  # eliminate models this many points below the mean auxiliary accuracy
     aux_chunks: int  # auxiliary profile: accuracy on this many fixed chunks of the auxiliary set
     aux_eval_images: int  # score models on this many (fixed, seeded) server images; 0 = all
+    light_elimination: bool  # FOGL-l eliminates by the auxiliary rule (False: no elimination)
     ensemble: str  # uniform | size (weights = cluster training images)
     light: bool = False  # FOGL-l: no cross-evaluation, auxiliary profile only (set by the variant)
 
@@ -75,6 +81,8 @@ class Step1Round:
     eliminated: dict  # robot -> replacement (eq. (2)); replacement -1 = auxiliary rule
     labels: list  # cluster label per robot, -1 = eliminated
     tokens: list = field(default_factory=list)  # the opaque tokens, in the order sent
+    bandwidth: float = 0.0  # the mean-shift bandwidth this round's clustering used (points)
+    slots: list = field(default_factory=list)  # cluster of each robot's slot (slot_labels)
 
 
 def evaluate_on_robots(
@@ -82,28 +90,35 @@ def evaluate_on_robots(
 ) -> list[EvaluationReport]:
     """Every robot's report on the request's models.
 
-    ``batched=False`` asks each robot in turn (the protocol as a deployment runs it). ``batched``
-    is the simulator's shortcut with the same result: one forward pass per model over all
-    robots' validation images, then each robot's accuracy from its own images only.
+    Each robot scores a model on ``request.views`` exact views of each of its validation images
+    (:mod:`fogl.data.views`). ``batched=False`` asks each robot in turn (the protocol as a
+    deployment runs it). ``batched`` is the simulator's shortcut with the same result: one
+    forward pass per model over all robots' viewed validation images, then each robot's accuracy
+    from its own images only.
     """
     if not batched:
         return [robot.evaluate(model, request) for robot in robots]
-    pooled = GraspData.concat([r.validation for r in robots])
-    bounds = np.cumsum([0] + [len(r.validation) for r in robots])
+    k = request.views
+    pooled = GraspData.concat([r.validation.views(k) for r in robots])
+    bounds = np.cumsum([0] + [k * len(r.validation) for r in robots])
     reports = [EvaluationReport(r.id) for r in robots]
     tokens = list(request.models)
     for token, outputs in zip(
         tokens, many_outputs(model, [request.models[t] for t in tokens], pooled.inputs)
     ):
         ok = correct_from_outputs(model, outputs, pooled)
-        for k, report in enumerate(reports):
-            report.accuracy[token] = 100.0 * float(ok[bounds[k] : bounds[k + 1]].mean())
+        for n, report in enumerate(reports):
+            report.accuracy[token] = 100.0 * float(ok[bounds[n] : bounds[n + 1]].mean())
     return reports
 
 
 class StabilityRule:
-    """Step 1's stopping rule: stop once the same clustering has been seen ``gamma`` rounds in a
-    row, or after ``max_rounds`` rounds."""
+    """Step 1's stopping rule (paper Sec. III-A): "if the same results are shown more than gamma
+    times, Step 1 is finished". Read as written: Step 1 ends in the round in which one clustering
+    result has been recorded for the (gamma + 1)-th time, counting every round so far, not only a
+    run of consecutive rounds; or after ``max_rounds`` rounds (the cap). The result compared is
+    the clustering list (:func:`slot_labels`), not the elimination list, which the paper keeps
+    apart."""
 
     def __init__(self, gamma: int, max_rounds: int):
         if gamma < 1 or max_rounds < 1:
@@ -112,14 +127,30 @@ class StabilityRule:
             )
         self.gamma, self.max_rounds = gamma, max_rounds
         self.seen: list[tuple] = []
-        self.streak = 0
+        self.fired = False  # the rule (not the cap) ended Step 1
 
     def observe(self, labels) -> bool:
         """Record one round's (canonical) labels; True when Step 1 is over."""
         labels = tuple(labels)
-        self.streak = self.streak + 1 if self.seen and self.seen[-1] == labels else 1
         self.seen.append(labels)
-        return self.streak >= self.gamma or len(self.seen) >= self.max_rounds
+        self.fired = self.seen.count(labels) > self.gamma
+        return self.fired or len(self.seen) >= self.max_rounds
+
+
+def slot_labels(labels: Sequence[int], eliminated: dict[int, int]) -> tuple[int, ...]:
+    """The clustering as a label per robot's slot: an eliminated robot's slot aggregates its
+    replacement's model, so it takes the replacement's cluster (followed along a chain of
+    replacements); -1 only where no clustered robot stands behind the slot (the auxiliary rule,
+    or a cycle). Canonical, so that equal groupings compare equal."""
+    out = []
+    for j, label in enumerate(labels):
+        seen = {j}
+        while label < 0 and eliminated.get(j, -1) >= 0 and eliminated[j] not in seen:
+            j = eliminated[j]
+            seen.add(j)
+            label = labels[j]
+        out.append(label)
+    return canonical_labels(out)
 
 
 class CrossEvaluation(RoundHook):
@@ -139,8 +170,10 @@ class CrossEvaluation(RoundHook):
         self.batched = batched
         self.rounds: list[Step1Round] = []
         self.stability = StabilityRule(cfg.gamma, cfg.step1_max_rounds)
+        self.validation_of = {r.id: r.validation for r in self.robots}
         self._finished = False
         self._comm = (0, 0)
+        self._last: tuple = ()  # the last round's (robots, M, auxiliary profile)
         if aux_eval is not None:
             seq = np.random.SeedSequence([self.seed, _STREAM_CHUNKS])
             order = np.random.default_rng(seq).permutation(len(aux_eval))
@@ -160,7 +193,9 @@ class CrossEvaluation(RoundHook):
         order = rng.permutation(len(updates))
         tokens = [rng.bytes(8).hex() for _ in order]
         owner = {token: updates[k].robot for token, k in zip(tokens, order)}
-        request = EvaluationRequest({token: updates[k].state for token, k in zip(tokens, order)})
+        request = EvaluationRequest(
+            {token: updates[k].state for token, k in zip(tokens, order)}, self.cfg.views
+        )
         index = {u.robot: n for n, u in enumerate(updates)}
         m = np.zeros((len(updates), len(updates)))
         for report in evaluate_on_robots(self.model, self.robots, request, self.batched):
@@ -180,6 +215,29 @@ class CrossEvaluation(RoundHook):
         return np.array(profile), np.array(overall)
 
     # -- the hook -------------------------------------------------------------------------------
+    def cluster(
+        self, robots: Sequence[int], m: np.ndarray | None, profile: np.ndarray | None, keep
+    ) -> tuple[np.ndarray, float]:
+        """Mean-shift labels (-1 = left out) of the robots at positions ``keep``, on their rows of
+        ``M`` and auxiliary profiles, and the bandwidth used."""
+        cfg = self.cfg
+        labels = np.full(len(robots), -1)
+        if not len(keep):
+            return labels, 0.0
+        parts, sizes = [], []
+        if m is not None:
+            parts.append(m[keep])
+            sizes += [len(self.validation_of[r]) for r in robots]  # column j: robot j's set
+        if profile is not None:
+            parts.append(profile[keep])
+            sizes += [len(c) for c in self.chunks]
+        x = np.concatenate(parts, axis=1)
+        bw = choose_bandwidth(
+            x, sizes, cfg.bandwidth, cfg.bandwidth_quantile, cfg.bandwidth_noise_floor
+        )
+        labels[keep] = mean_shift_labels(x, bw)
+        return labels, bw
+
     def before_aggregate(self, round_idx, global_state, updates):
         cfg = self.cfg
         self._comm = (0, 0)
@@ -189,30 +247,26 @@ class CrossEvaluation(RoundHook):
         profile = None
         if self.aux_eval is not None:
             profile, overall = self.aux_profile(updates)
-            for j in np.flatnonzero(overall < overall.mean() - cfg.aux_margin):
-                eliminated.setdefault(int(j), -1)
+            if not cfg.light or cfg.light_elimination:
+                for j in np.flatnonzero(overall < overall.mean() - cfg.aux_margin):
+                    eliminated.setdefault(int(j), -1)
+        robots = [u.robot for u in updates]
         keep = [k for k in range(n) if k not in eliminated]
-        parts = ([m[keep]] if m is not None else []) + (
-            [profile[keep]] if profile is not None else []
-        )
-        labels = np.full(n, -1)
-        if keep:
-            labels[keep] = mean_shift_labels(
-                np.concatenate(parts, axis=1), cfg.bandwidth, cfg.bandwidth_quantile, self.seed
-            )
+        labels, bw = self.cluster(robots, m, profile, keep)
         labels = list(canonical_labels(labels))
-        self._finished = self.stability.observe(labels)
+        slots = slot_labels(labels, eliminated)
+        self._finished = self.stability.observe(slots)
+        self._last = (robots, m, profile)
         self.rounds.append(
             Step1Round(
                 round_idx,
                 None if m is None else m.round(4).tolist(),
                 None if profile is None else profile.round(4).tolist(),
-                {
-                    updates[j].robot: (updates[i].robot if i >= 0 else -1)
-                    for j, i in eliminated.items()
-                },
+                {robots[j]: (robots[i] if i >= 0 else -1) for j, i in eliminated.items()},
                 labels,
                 tokens,
+                round(bw, 6),
+                list(slots),
             )
         )
         # slot j aggregates its replacement's model; auxiliary-only eliminations sit this round out
@@ -234,7 +288,22 @@ class CrossEvaluation(RoundHook):
         return {
             "clusters": len({k for k in last.labels if k >= 0}),
             "eliminated": len(last.eliminated),
+            "bandwidth": last.bandwidth,
         }
+
+    def final_labels(self) -> tuple[list[int], bool]:
+        """The clustering Step 2 uses, and whether the stopping rule (not the cap) ended Step 1.
+
+        When the rule fired, the last round's lists (as the paper hands them over). When the cap
+        ended Step 1, the robots eliminated in most Step-1 rounds leave, and the others are
+        clustered on the last round's cross-evaluation."""
+        if self.stability.fired:
+            return self.rounds[-1].labels, True
+        robots, m, profile = self._last
+        out_count = np.sum([np.asarray(r.labels) < 0 for r in self.rounds], axis=0)
+        keep = [k for k in range(len(robots)) if 2 * out_count[k] <= len(self.rounds)]
+        labels, _ = self.cluster(robots, m, profile, keep)
+        return list(canonical_labels(labels)), False
 
     @property
     def finished(self) -> bool:
@@ -249,16 +318,15 @@ class Step1Outcome:
     state: State  # the Step-1 global model
     history: list[RoundRecord]
     rounds: list[Step1Round]
-
-    @property
-    def labels(self) -> list[int]:
-        return self.rounds[-1].labels
+    labels: list[int]  # the clustering Step 2 uses (-1 = eliminated)
+    stopped_by_rule: bool  # False: the cap (or the budget) ended Step 1
 
 
 @dataclass
 class FoglResult:
     history: list[RoundRecord]
     step1_rounds: int
+    step1_by_rule: bool  # the stopping rule, not the cap, ended Step 1
     step1: list[Step1Round]
     clusters: list[list[int]]  # robot ids per cluster (Step 2)
     eliminated: list[int]
@@ -282,7 +350,8 @@ def run_step1(
     capped = replace(cfg, step1_max_rounds=min(cfg.step1_max_rounds, schedule.rounds))
     hook = CrossEvaluation(capped, env)
     res = run_rounds(strategy, env, start_state, schedule, hooks=[hook], progress=progress)
-    return Step1Outcome(res.state, res.history, hook.rounds)
+    labels, by_rule = hook.final_labels()
+    return Step1Outcome(res.state, res.history, hook.rounds, labels, by_rule)
 
 
 def step2_clusters(
@@ -343,6 +412,7 @@ def run_fogl(
     return FoglResult(
         step1.history + history,
         len(step1.history),
+        step1.stopped_by_rule,
         step1.rounds,
         [[r.id for r in c] for c in clusters],
         eliminated,

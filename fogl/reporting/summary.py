@@ -23,9 +23,15 @@ _HEADER = [
     "Every figure is the mean over the seeds; accuracies are mean ± the half-width of the 95% "
     "interval.",
     "",
-    "| cell | accuracy (%) | base (%) | Step-1 rounds | clusters | eliminated | ARI category "
-    "| ARI home/office | GB down / up | base GB down / up |",
-    "|---|---|---|---|---|---|---|---|---|---|",
+    "Step-1 rounds: the mean, and in brackets the seeds whose Step 1 the stopping rule ended (the "
+    "others the cap). Eliminated per round: robots eq. (2) (or the server-set rule) eliminated in "
+    "a Step-1 round; eliminated: the robots Step 2 leaves out. Bandwidth: the mean-shift "
+    "bandwidth, points, mean over the Step-1 rounds.",
+    "",
+    "| cell | accuracy (%) | base (%) | Step-1 rounds | clusters | eliminated per round "
+    "| eliminated | ARI category | ARI home/office | bandwidth | GB down / up "
+    "| base GB down / up |",
+    "|---|---|---|---|---|---|---|---|---|---|---|---|",
 ]
 CURVE_CELLS = (
     "oracle|IID",
@@ -68,12 +74,38 @@ def fogl_summary(cells: dict[str, list[dict]]) -> str:
             f"| {name} | {mean_ci(r['accuracy'] for r in runs).text()} "
             f"| {mean_ci(r['accuracy'] for r in bases).text()} "
             f"| {mean(r['fogl']['step1_rounds'] for r in runs):.1f} "
+            f"({sum(r['fogl']['step1_by_rule'] for r in runs)}/{len(runs)}) "
             f"| {mean(len(r['fogl']['clusters']) for r in runs):.1f} "
+            f"| {mean(mean(len(s['eliminated']) for s in r['fogl']['step1']) for r in runs):.1f} "
             f"| {mean(len(r['fogl']['eliminated']) for r in runs):.1f} "
             f"| {mean(a['ari_category'] for a in aris):.2f} "
-            f"| {mean(a['ari_home_office'] for a in aris):.2f} | {traffic} | {base_traffic} |"
+            f"| {mean(a['ari_home_office'] for a in aris):.2f} "
+            f"| {mean(mean(s['bandwidth'] for s in r['fogl']['step1']) for r in runs):.0f} "
+            f"| {traffic} | {base_traffic} |"
         )
-    return "\n".join(lines) + "\n"
+    return "\n".join(lines + [""] + step1_lengths(cells)) + "\n"
+
+
+def step1_lengths(cells: dict[str, list[dict]]) -> list[str]:
+    """How long Step 1 lasted over every FOGL run of every table, and what ended it."""
+    runs = [r for rs in cells.values() for r in rs if r["variant"] != "none"]
+    if not runs:
+        return []
+    counts: dict[int, list[int]] = {}
+    for r in runs:
+        counts.setdefault(r["fogl"]["step1_rounds"], [0, 0])[
+            0 if r["fogl"]["step1_by_rule"] else 1
+        ] += 1
+    by_rule = sum(c[0] for c in counts.values())
+    lines = [
+        "## Step-1 length over all FOGL and FOGL-l runs (every table, every seed)",
+        "",
+        f"The stopping rule ended Step 1 in {by_rule} of {len(runs)} runs, the cap in the others.",
+        "",
+        "| Step-1 rounds | ended by the rule | ended by the cap |",
+        "|---|---|---|",
+    ]
+    return lines + [f"| {n} | {c[0]} | {c[1]} |" for n, c in sorted(counts.items())]
 
 
 def baseline_curves(cells: dict[str, list[dict]], out: Path) -> None:

@@ -1,11 +1,10 @@
-"""Known answers for eq. (2), the clustering helpers and the stopping rule."""
+"""Known answers for eq. (2) and the canonical form of a clustering."""
 
 import numpy as np
 import pytest
 
-from fogl.method import canonical_labels, eliminate, mean_shift_labels
+from fogl.method import canonical_labels, eliminate
 from fogl.method.elimination import dominators
-from fogl.method.fogl import StabilityRule
 
 
 def test_clear_domination():
@@ -63,30 +62,6 @@ def test_bad_matrices():
 def test_canonical_labels():
     assert canonical_labels([2, 2, 0, -1, 1, 0]) == (0, 0, 1, -1, 2, 1)
     assert canonical_labels([5, 7, 5]) == canonical_labels([1, 0, 1])
-
-
-def test_mean_shift_separates_two_groups_and_a_huge_bandwidth_merges_them():
-    rng = np.random.default_rng(0)
-    x = np.concatenate([rng.normal(10, 1, (5, 4)), rng.normal(80, 1, (4, 4))])
-    labels = canonical_labels(mean_shift_labels(x, bandwidth=20.0, quantile=0.3, seed=0))
-    assert labels == (0,) * 5 + (1,) * 4
-    assert set(mean_shift_labels(x, bandwidth=1e6, quantile=0.3, seed=0)) == {0}
-    assert list(mean_shift_labels(np.ones((3, 2)), bandwidth=None, quantile=0.3, seed=0)) == [
-        0,
-        0,
-        0,
-    ]
-
-
-def test_stopping_rule():
-    rule = StabilityRule(gamma=3, max_rounds=10)
-    assert [
-        rule.observe(labels) for labels in [(0, 1), (0, 0), (0, 0), (0, 1), (0, 1), (0, 1)]
-    ] == [False, False, False, False, False, True]
-    capped = StabilityRule(gamma=3, max_rounds=2)
-    assert [capped.observe(labels) for labels in [(0, 1), (1, 0)]] == [False, True]
-    once = StabilityRule(gamma=1, max_rounds=10)
-    assert once.observe((0,)) is True
 
 
 def test_cluster_agreement_known_values():

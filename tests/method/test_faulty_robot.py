@@ -78,5 +78,6 @@ def test_robot_with_random_labels_is_eliminated():
     # robot's validation set holds 4-5 images (one image = 20-25 points against beta = 10), so
     # that set changes with the float rounding of the machine and is not asserted.
     assert all(FAULTY in r.eliminated for r in res.step1)
+    assert all(r.bandwidth > 0 for r in res.step1)  # the estimate never collapses
     own = np.mean([np.diag(r.matrix) for r in res.step1], axis=0)  # (robots,) percent
     assert own[FAULTY] < np.delete(own, FAULTY).min()
