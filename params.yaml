@@ -78,6 +78,8 @@ distill:                   # FedDF / FedDistill on the server's auxiliary set
   batch_size: 16
   lr: 0.001
   gt_weight: 1.0           # FedDistill: weight of the ground-truth loss
+  batchnorm: frozen        # frozen: BatchNorm in eval mode while distilling (the robots' running
+                           # statistics kept); train: the server's batches update them
 
 server:
   aux_copies: 6            # the Cornell "others" set is augmented x6 (168 -> 1008 images)

@@ -10,7 +10,7 @@ from ..config import Params, PartitionConfig, run_seeds, working_size
 from ..data.augment import AugmentConfig
 from ..data.views import N_VIEWS
 from ..errors import ConfigError
-from ..federated.server import DistillConfig
+from ..federated.server import BATCHNORM_MODES, DistillConfig
 from ..federated.training import OPTIMIZERS, PRECISIONS, TrainConfig
 from ..method.fogl import ENSEMBLE_WEIGHTS, LIGHT_ELIMINATION, FoglConfig
 from ..models import ModelConfig
@@ -146,6 +146,7 @@ class Settings:
             d.get("batch_size", int, low=2),
             d.get("lr", float, low=0.0, low_open=True),
             d.get("gt_weight", float, low=0.0),
+            d.get("batchnorm", str, choices=BATCHNORM_MODES),
         )
         seeds = run_seeds(p)
         return cls(

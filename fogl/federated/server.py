@@ -24,6 +24,19 @@ class DistillConfig:
     batch_size: int
     lr: float  # Adam learning rate (FedDF uses Adam)
     gt_weight: float  # FedDistill: weight of the ground-truth loss beside the distillation loss
+    batchnorm: str = "frozen"  # frozen: BatchNorm normalises with, and keeps, the robots'
+    # running statistics while distilling; train: batch statistics, running ones updated
+
+
+BATCHNORM_MODES = ("frozen", "train")
+
+
+def freeze_batchnorm(model: torch.nn.Module) -> None:
+    """Put every BatchNorm layer of ``model`` in eval mode: it normalises with its running
+    statistics and leaves them unchanged (the rest of the model keeps its mode)."""
+    for m in model.modules():
+        if isinstance(m, torch.nn.modules.batchnorm._BatchNorm):
+            m.eval()
 
 
 class Server:
@@ -54,7 +67,9 @@ class Server:
         FedDF (Lin et al. 2020) uses unlabelled auxiliary images (``labelled=False``): loss = the
         model's distillation loss to the teacher ensemble. FedDistill (``labelled=True``) adds the
         ground-truth loss weighted by ``gt_weight``. Teacher outputs are computed once per round
-        for the images the steps will draw (each teacher's state loaded once).
+        for the images the steps will draw (each teacher's state loaded once). With
+        ``batchnorm = "frozen"`` the student's BatchNorm layers stay in eval mode, so the
+        server's domain never enters the running statistics the robots' data set.
         """
         cfg = self.distill_cfg
         if self.aux is None or cfg is None:
@@ -75,6 +90,8 @@ class Server:
         teacher = sum(raw_outputs(self.model, t, inputs) for t in teachers) / len(teachers)
         self.model.load_state_dict(student)
         self.model.train()
+        if cfg.batchnorm == "frozen":  # the server's images must not move the robots' statistics
+            freeze_batchnorm(self.model)
         torch.manual_seed(int(rng.integers(2**62)))
         opt = make_optimizer(self.model.parameters(), "adam", cfg.lr)
         for idx in picks:

@@ -84,6 +84,23 @@ def test_distillation_with_zero_steps_is_fedavg(strategy):
     assert not torch.equal(kd.state["conv1.weight"], avg.state["conv1.weight"])
 
 
+@pytest.mark.parametrize("batchnorm", ["frozen", "train"])
+def test_distillation_keeps_the_robots_batchnorm_statistics_when_frozen(batchnorm):
+    from dataclasses import replace
+
+    env, s0 = tiny_env(scenario="cornell", distill_steps=2)
+    server = env.server
+    server.distill_cfg = replace(server.distill_cfg, batchnorm=batchnorm)
+    teachers = [r.train(env.model, s0, 0).state for r in env.robots]
+    student = run_rounds(FedAvg(), env, s0, Schedule(1)).state
+    out = server.distill(student, teachers, 0, labelled=False)
+    stats = [k for k in student if "running_" in k or "num_batches_tracked" in k]
+    assert stats and any("weight" in k for k in student)
+    for k in stats:
+        assert torch.equal(out[k], student[k]) == (batchnorm == "frozen"), k
+    assert not torch.equal(out["conv1.weight"], student["conv1.weight"])  # it did learn
+
+
 def test_distillation_needs_server_data():
     with pytest.raises(ValueError, match="needs an auxiliary set"):
         run(FedDF(), scenario="none")
