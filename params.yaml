@@ -26,8 +26,8 @@ generate:
   seed: 0                        # the synthetic benchmark drawn (objects, poses, renders)
   cornell_views_per_object: 4    # images per synthetic object instance (Cornell: ~3.7)
   heldout_views_per_object: 6    # held-out test views per robot-category instance: 184 x 6 = 1104
-  jacquard_objects: 100
-  jacquard_scenes_per_object: 2
+  jacquard_objects: 900           # 1800 scenes: 10.7x the 168 "others" images, the paper's ratio
+  jacquard_scenes_per_object: 2   # of its Jacquard server set to its Cornell one (10.8k / 1008)
   workers: 2
 
 prepare:
@@ -82,7 +82,8 @@ distill:                   # FedDF / FedDistill on the server's auxiliary set
                            # statistics kept); train: the server's batches update them
 
 server:
-  aux_copies: 6            # the Cornell "others" set is augmented x6 (168 -> 1008 images)
+  aux_copies: 6            # the server's set is augmented x6: Cornell "others" 168 -> 1008 images
+                           # (the paper's Exp 2 size), Jacquard 1800 -> 10800 (Exp 3's 10.8k)
 
 fogl:
   beta: 10                 # elimination patience (percentage points), eq. (2)

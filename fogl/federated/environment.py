@@ -80,8 +80,9 @@ def build_environment(
     heldout: PreparedDataset | None = None,
 ) -> Environment:
     """Robots from ``partition`` (see :func:`fogl.data.partition.make_partition`), a server holding
-    the scenario's auxiliary set (``none``: no data; ``cornell``: the ``others`` images, augmented
-    ``aux_copies`` times; ``jacquard``: the Jacquard-layout set), and the test set: the
+    the scenario's auxiliary set (``none``: no data; ``cornell``: the ``others`` images;
+    ``jacquard``: the Jacquard-layout set; either augmented ``aux_copies`` times, while
+    ``server_eval`` keeps the set's own images once), and the test set: the
     partition's test split, and every ``heldout`` image (new views of the Cornell objects)."""
     if scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {scenario!r}; known: {SCENARIOS}")
@@ -106,8 +107,8 @@ def build_environment(
         )
         server_eval = GraspData.from_prepared(cornell, partition["auxiliary"])
     elif scenario == "jacquard":
-        aux = GraspData.from_prepared(jacquard)
         server_eval = GraspData.from_prepared(jacquard)
+        aux = augmented_copies(server_eval, aux_copies, train_cfg.augment, seed)
     model = build_model(model_cfg)
     server = Server(model, aux, distill_cfg, seed)
     test = everything.subset(partition["test"])

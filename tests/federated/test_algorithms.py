@@ -141,3 +141,11 @@ def test_oracle_and_ensemble_budgets():
     assert ensemble_accuracy(env.model, states[:1], env.test) == accuracy(
         env.model, states[0], env.test
     )
+
+
+@pytest.mark.parametrize("scenario", ["cornell", "jacquard"])
+def test_the_server_set_is_augmented_aux_copies_times_in_both_scenarios(scenario):
+    env, _ = tiny_env(scenario=scenario)
+    eval_set, aux = env.server_eval, env.server.aux
+    assert len(aux) == 2 * len(eval_set)  # tiny world: server.aux_copies = 2
+    assert sorted(aux.rows.tolist()) == sorted(eval_set.rows.tolist() * 2)
