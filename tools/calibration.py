@@ -23,7 +23,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from fogl.config import GenerateConfig, Params
 from fogl.data.synthetic import default_cornell_plan, plan_heldout
@@ -36,7 +35,7 @@ from fogl.experiments.calibration import (
     pool_rows,
     seed_partition,
 )
-from fogl.experiments.pool import WorkerPool
+from fogl.experiments.pool import study_results
 from fogl.experiments.settings import Settings
 from fogl.experiments.transfer import transfer_matrix
 from fogl.reporting.figures import transfer_heatmap
@@ -115,13 +114,9 @@ def main() -> None:
     tasks = [(k, s) for s in seeds for k in ("image", "object", "transfer")]
     tasks += [("category", s, c) for s in seeds for c in categories]
     t0 = time.perf_counter()
-    results = {}
-    with WorkerPool(args.workers, _init, (str(ROOT / "params.yaml"),)) as pool:
-        bar = tqdm(total=len(tasks), desc="calibration", unit="run")
-        for task, value in pool.imap_unordered(_task, tasks):
-            results[task] = value
-            bar.update()
-        bar.close()
+    results = study_results(
+        _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "calibration"
+    )
     minutes = (time.perf_counter() - t0) / 60
     per_seed = []
     for s in seeds:

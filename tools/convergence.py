@@ -21,10 +21,9 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from tqdm import tqdm
 
 from fogl.experiments import CellSpec, Datasets, run_cell
-from fogl.experiments.pool import WorkerPool
+from fogl.experiments.pool import study_results
 from fogl.experiments.settings import Settings
 from fogl.reporting.figures import learning_curves
 from fogl.reporting.intervals import mean_ci
@@ -77,12 +76,9 @@ def main() -> None:
         (n, r, s) for r in sorted(args.budgets, reverse=True) for n in CELLS for s in args.seeds
     ]
     t0 = time.perf_counter()
-    results = {}
-    with WorkerPool(args.workers, _init, (str(ROOT / "params.yaml"),)) as pool:
-        with tqdm(total=len(tasks), desc="convergence", unit="run") as bar:
-            for task, value in pool.imap_unordered(_task, tasks):
-                results[task] = value
-                bar.update()
+    results = study_results(
+        _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "convergence"
+    )
     minutes = (time.perf_counter() - t0) / 60
     budgets = sorted(args.budgets)
     command = (

@@ -141,6 +141,20 @@ class WorkerPool:
 _DONE = object()
 
 
+def study_results(fn, tasks: Sequence, workers: int, initializer, initargs, desc: str) -> dict:
+    """``{task: value}`` for ``fn(task) -> (task, value)`` over ``tasks`` on a pool of
+    ``workers`` processes, with a progress bar (the study tools' loop)."""
+    from tqdm import tqdm
+
+    results = {}
+    with WorkerPool(workers, initializer, initargs) as pool:
+        with tqdm(total=len(tasks), desc=desc, unit="run") as bar:
+            for task, value in pool.imap_unordered(fn, tasks):
+                results[task] = value
+                bar.update()
+    return results
+
+
 def _run(spec: CellSpec) -> CellResult:
     job = _WORKER["job"]
     result = run_cell(spec, _WORKER["settings"], _WORKER["data"])
