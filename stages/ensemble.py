@@ -49,7 +49,7 @@ def evaluate_seed(focus, mlflow: bool) -> tuple[dict, list[list], dict]:
     res = FoglResult(
         history,
         len(step1.history),
-        step1.stopped_by_rule,
+        step1.by_rule,
         step1.rounds,
         step2["clusters"],
         step2["eliminated"],

@@ -37,7 +37,7 @@ def main() -> None:
             save_step1(seed_path(tmp, focus.spec.seed), step1)
             clusters = len({label for label in step1.labels if label >= 0})
             out = [r for r, label in zip(focus.env.robots, step1.labels) if label < 0]
-            ended = "the rule" if step1.stopped_by_rule else "the cap"
+            ended = "the rule" if step1.by_rule else "the cap"
             lines.append(
                 f"seed {focus.spec.seed}: {len(step1.history)} rounds (ended by {ended}), "
                 f"{clusters} clusters, eliminated {[r.id for r in out]}, global model "

@@ -64,7 +64,7 @@ def save_step1(out: Path, step1: Step1Outcome) -> None:
         "history": [asdict(h) for h in step1.history],
         "rounds": [asdict(r) for r in step1.rounds],
         "labels": step1.labels,
-        "stopped_by_rule": step1.stopped_by_rule,
+        "by_rule": step1.by_rule,
     }
     write_json(out / "record.json", record)
 
@@ -79,5 +79,5 @@ def load_step1(path: Path) -> Step1Outcome:
         [RoundRecord(**h) for h in record["history"]],
         [Step1Round(**r) for r in record["rounds"]],
         record["labels"],
-        record["stopped_by_rule"],
+        record["by_rule"],
     )

@@ -319,7 +319,7 @@ class Step1Outcome:
     history: list[RoundRecord]
     rounds: list[Step1Round]
     labels: list[int]  # the clustering Step 2 uses (-1 = eliminated)
-    stopped_by_rule: bool  # False: the cap (or the budget) ended Step 1
+    by_rule: bool  # False: the cap (or the budget) ended Step 1
 
 
 @dataclass
@@ -412,7 +412,7 @@ def run_fogl(
     return FoglResult(
         step1.history + history,
         len(step1.history),
-        step1.stopped_by_rule,
+        step1.by_rule,
         step1.rounds,
         [[r.id for r in c] for c in clusters],
         eliminated,
