@@ -21,6 +21,8 @@ from fogl.reporting.claims import check_claims, render_claims
 from fogl.reporting.summary import baseline_curves, fogl_summary
 from fogl.reporting.tables import (
     CI_NOTE,
+    NOT_TRAINED_NOTE,
+    any_untrained,
     load_paper,
     render_csv_rows,
     render_latex,
@@ -44,6 +46,8 @@ def load_cells(seeds: tuple[int, ...]) -> dict[str, list[dict]]:
         if not f.is_file():
             raise DataError(f"{f}: missing (run the cells@{group} stage)")
         for cell in json.loads(f.read_text())["cells"]:
+            if "trained" not in cell:
+                raise DataError(f"{f}: {cell['cell']} has no 'trained' (rerun cells@{group})")
             runs[(cell["cell"], cell["seed"])] = cell
     cells: dict[str, list[dict]] = {}
     for spec in (s for specs in groups.values() for s in specs):
@@ -61,9 +65,10 @@ def main() -> None:
     seeds = read_params(Params.load())
     cells = load_cells(seeds)
     accuracy = {label: [r["accuracy"] for r in runs] for label, runs in cells.items()}
+    untrained = {label: sum(not r["trained"] for r in runs) for label, runs in cells.items()}
     paper = load_paper()
     note = test_set_note({r["n_test"] for runs in cells.values() for r in runs})
-    ours = {}
+    ours, failures = {}, False
     with atomic_dir(OUT) as tmp:
         side = [
             "# Paper versus ours",
@@ -74,12 +79,15 @@ def main() -> None:
             "",
         ]
         for table in TABLES:
-            values = table_values(table, accuracy)
+            values = table_values(table, accuracy, untrained)
+            failures = failures or any_untrained(values)
             (tmp / f"table{table.number}.md").write_text(render_markdown(table, values, note))
             (tmp / f"table{table.number}.tex").write_text(render_latex(table, values))
             with (tmp / f"table{table.number}.csv").open("w", newline="") as f:
                 csv.writer(f, lineterminator="\n").writerows(render_csv_rows(table, values))
             side.append(render_side_by_side(table, values, paper))
+        if failures:
+            side.insert(5, f"{NOT_TRAINED_NOTE}\n")
         for k, seed in enumerate(seeds):  # each seed's own tables: the claims pair within a seed
             ours[seed] = seed_values(TABLES, {label: acc[k] for label, acc in accuracy.items()})
         claims = check_claims(paper, ours)
@@ -102,8 +110,10 @@ def main() -> None:
         baseline_curves(cells, tmp / "learning_curves.png")
     verdicts = Counter(c["verdict"] for c in claims if not c["aa_check"])
     aa = all(c["aa_passed"] for c in claims if c["aa_check"])
+    n_failed = sum(v == len(seeds) for v in untrained.values())
     print(
-        f"tables: Tables II-VI from {len(accuracy)} cells x {len(seeds)} seeds; of "
+        f"tables: Tables II-VI from {len(accuracy)} cells x {len(seeds)} seeds "
+        f"({n_failed} not trained in any seed); of "
         f"{sum(verdicts.values())} claims {verdicts['holds']} hold, {verdicts['contradicted']} "
         f"are contradicted, {verdicts['inconclusive']} inconclusive; A/A check "
         f"{'inconclusive, as it must be' if aa else 'FAILED'}"

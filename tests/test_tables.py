@@ -57,7 +57,7 @@ def test_csv_layout_is_long_with_mean_ci_and_seeds():
         if cell_for(t5, row, c) is not None
     }
     rows = render_csv_rows(t5, table_values(t5, labels))
-    assert rows[0] == ["algorithm", "column", "mean", "ci95", "n_seeds"]
+    assert rows[0] == ["algorithm", "column", "mean", "ci95", "n_seeds", "not_trained"]
     assert [r[:2] for r in rows[1:7]] == [
         ["FedAvg", c]
         for c in (
@@ -70,10 +70,10 @@ def test_csv_layout_is_long_with_mean_ci_and_seeds():
         )
     ]
     # mean 52.33, s = 2.517, half-width t(0.975, 2) * s / sqrt(3) = 4.303 * 1.453 = 6.25
-    assert rows[1][2:] == ["52.33", "6.25", "3"]
-    assert ["FedDfusion", "scratch/IID", "-", "", "0"] in rows  # "-" in the paper
+    assert rows[1][2:] == ["52.33", "6.25", "3", "0"]
+    assert ["FedDfusion", "scratch/IID", "-", "", "0", "0"] in rows  # "-" in the paper
     one_seed = render_csv_rows(t5, table_values(t5, {k: v[:1] for k, v in labels.items()}))
-    assert one_seed[1][2:] == ["50.00", "", "1"]  # no interval from one seed
+    assert one_seed[1][2:] == ["50.00", "", "1", "0"]  # no interval from one seed
     assert [r[0] for r in render_csv_rows(TABLES[0], table_values(TABLES[0], {}))[1::5]] == [
         "Oracle",
         "Ensemble",

@@ -37,6 +37,8 @@ def _record(spec, accuracy: float) -> dict:
         "cell": spec.label,
         "accuracy": accuracy,
         "n_test": 1246,
+        "start_accuracy": 0.0,
+        "trained": accuracy > 0.0,
         "bytes_down": 10,
         "bytes_up": 5,
         "history": [{"round": 0, "accuracy": accuracy}],
@@ -94,6 +96,35 @@ def test_tables_over_seeds(tmp_path):
     md = (tmp_path / "reports" / "tables" / "table2.md").read_text()
     assert " ± " in md and "1246 test images" in md and "1.4 points" in md
     assert "holds" in (tmp_path / "reports" / "tables" / "claims.md").read_text()
+
+
+def test_cells_that_did_not_train_are_shown_as_such(tmp_path):
+    # ResNet-50 never trains; AlexNet's FedAvg fails in seed 1 only
+    def accuracy(spec):
+        failed = spec.backbone == "resnet50" or (
+            spec.backbone == "alexnet" and spec.method == "fedavg" and spec.seed == 1
+        )
+        return 0.0 if failed else 50.0 + spec.seed
+
+    _write(tmp_path, accuracy)
+    done = _tables(tmp_path)
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / "reports" / "tables"
+    md = (out / "table6.md").read_text()
+    fedavg = next(line for line in md.splitlines() if line.startswith("| FedAvg |"))
+    assert (
+        fedavg.split(" | ")[1:5] == ["34.00 ± 73.19 †1", "34.00 ± 73.19 †1"] + ["not trained"] * 2
+    )
+    assert "0.00" not in md and "*not trained*: in every seed" in md
+    with (out / "table6.csv").open() as f:
+        rows = {(r["algorithm"], r["column"]): r for r in csv.DictReader(f)}
+    assert rows[("Oracle", "resnet50/IID")]["not_trained"] == "3"
+    assert rows[("FedAvg", "alexnet/IID")]["not_trained"] == "1"
+    assert rows[("FedAvg", "grconvnet/IID")]["not_trained"] == "0"
+    assert "not trained" not in (out / "table2.md").read_text()  # no GR-ConvNet cell failed
+    assert "*not trained*" in (out / "paper_vs_ours.md").read_text()
+    assert "$^\\dagger$1" in (out / "table6.tex").read_text()
+    assert "not trained in any seed" in done.stdout
 
 
 def test_a_missing_run_is_named(tmp_path):

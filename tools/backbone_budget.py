@@ -6,9 +6,9 @@ Written to reports/backbone_budget.md (+ .json).
 
 Each run is Table VI's Oracle cell (central training on all robots' training images for
 rounds x local epochs epochs, the Cornell 'others' set on the server) with ``regressors.rounds``
-and ``regressors.local_epochs`` set, the rest at the default params. It also scores the untrained
-start model, so a run that did not learn shows as one. The budget is chosen from the Oracle alone,
-never from how a federated method compares with another.
+and ``regressors.local_epochs`` set, the rest at the default params. A cell also scores its
+untrained start model, so a run that did not learn shows as one. The budget is chosen from the
+Oracle alone, never from how a federated method compares with another.
 """
 
 from __future__ import annotations
@@ -21,7 +21,6 @@ from pathlib import Path
 from fogl.experiments import CellSpec, Datasets, build_run
 from fogl.experiments.pool import study_results
 from fogl.experiments.settings import Settings
-from fogl.federated.evaluation import accuracy
 from fogl.reporting.intervals import mean_ci
 from fogl.reporting.measurement import machine
 
@@ -48,12 +47,10 @@ def _task(task: tuple) -> tuple[tuple, dict]:
     }
     settings = Settings.load(_W["params"], overrides)
     spec = CellSpec("oracle", 1.0, scenario="cornell", backbone=backbone, seed=seed)
-    run = build_run(spec, settings, _W["data"])
-    start = accuracy(run.env.model, run.start, run.env.test)
-    res = run.execute()
+    res = build_run(spec, settings, _W["data"]).execute()
     return task, {
         "accuracy": res.accuracy,
-        "start": start,
+        "start": res.start_accuracy,
         "n_test": res.n_test,
         "seconds": res.seconds,
     }

@@ -89,6 +89,7 @@ class CellCache:
             model_files=files,
             models_note=rec["models_note"],
             n_test=rec["n_test"],
+            start_accuracy=rec["start_accuracy"],
         )
 
     def store(self, result: CellResult) -> None:
@@ -108,6 +109,7 @@ class CellCache:
                     "fogl": result.fogl,
                     "models_note": result.models_note,
                     "n_test": result.n_test,
+                    "start_accuracy": result.start_accuracy,
                     "models": [Path(f).name for f in result.model_files],
                 },
             )

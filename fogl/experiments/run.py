@@ -90,6 +90,7 @@ class Run:
         """Run the spec's method end to end (deterministic for a given seed and settings)."""
         t0 = time.perf_counter()
         spec, env, schedule = self.spec, self.env, self.schedule
+        start_accuracy = accuracy(env.model, self.start, env.test)  # before training touches it
         fogl = None
         if spec.method == "oracle":
             res = train_oracle(env, self.start, schedule, progress)
@@ -109,6 +110,7 @@ class Run:
             spec, final, [asdict(h) for h in history], seconds, fogl, states
         )
         result.n_test = len(env.test)
+        result.start_accuracy = start_accuracy
         return result
 
 

@@ -76,6 +76,12 @@ class CellResult:
     model_files: list = field(default_factory=list)  # where the pool saved them
     models_note: str = ""
     n_test: int = 0  # test images the accuracy is measured on
+    start_accuracy: float | None = None  # the start model's (before round 1), same test set
+
+    @property
+    def trained(self) -> bool:
+        """Whether the run learnt anything: its final accuracy is above its start model's."""
+        return self.start_accuracy is None or self.accuracy > self.start_accuracy
 
     @classmethod
     def from_history(cls, spec, accuracy, history, seconds=0.0, fogl=None, states=()) -> CellResult:
@@ -92,6 +98,10 @@ class CellResult:
             **asdict(self.spec),
             "accuracy": round(self.accuracy, 2),
             "n_test": self.n_test,
+            "start_accuracy": None
+            if self.start_accuracy is None
+            else round(self.start_accuracy, 2),
+            "trained": self.trained,
             "bytes_down": self.bytes_down,
             "bytes_up": self.bytes_up,
         }

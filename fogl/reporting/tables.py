@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import math
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from ..experiments.paper import Table, cell_for
@@ -29,17 +30,54 @@ def load_paper() -> dict[tuple[int, str, str], float | None]:
 CI_NOTE = "mean over seeds ± the half-width of its 95% confidence interval (Student t)"
 
 
-def table_values(table: Table, accuracy: dict[str, list[float]]) -> list[list[Interval | None]]:
+NOT_TRAINED = "not trained"
+DAGGER = "†"
+NOT_TRAINED_NOTE = (
+    f"*{NOT_TRAINED}*: in every seed the final model scores no better than the untrained start "
+    f"model it began from; {DAGGER}: in some seeds (their count given), the mean includes them."
+)
+
+
+@dataclass(frozen=True)
+class Entry(Interval):
+    """One table entry: the interval over the seeds, and how many seeds did not train (their
+    final model no better than its start model) - such an entry is a training failure, not a
+    result, and says so."""
+
+    untrained: int = 0
+
+    def text(self, sep: str = " ± ", dagger: str = DAGGER) -> str:
+        if self.n and self.untrained == self.n:
+            return NOT_TRAINED
+        text = super().text(sep)
+        return f"{text} {dagger}{self.untrained}" if self.untrained else text
+
+
+def table_values(
+    table: Table, accuracy: dict[str, list[float]], untrained: dict[str, int] | None = None
+) -> list[list[Entry | None]]:
     """Our accuracy (%) per row and column over the seeds (``accuracy``: cell label -> its final
-    accuracy per seed); None = "-"."""
+    accuracy per seed; ``untrained``: cell label -> the seeds that did not train); None = "-"."""
+    untrained = untrained or {}
     out = []
     for row in table.rows:
         values = []
         for column in table.columns:
             spec = cell_for(table, row, column)
-            values.append(None if spec is None else mean_ci(accuracy.get(spec.label, ())))
+            values.append(
+                None
+                if spec is None
+                else Entry(
+                    **asdict(mean_ci(accuracy.get(spec.label, ()))),
+                    untrained=untrained.get(spec.label, 0),
+                )
+            )
         out.append(values)
     return out
+
+
+def any_untrained(values) -> bool:
+    return any(isinstance(v, Entry) and v.untrained for row in values for v in row)
 
 
 def seed_values(tables, accuracy: dict[str, float]) -> dict[tuple[int, str, str], float | None]:
@@ -56,7 +94,9 @@ def seed_values(tables, accuracy: dict[str, float]) -> dict[tuple[int, str, str]
     return out
 
 
-def _fmt(v: Interval | float | None, sep: str = " ± ") -> str:
+def _fmt(v: Interval | float | None, sep: str = " ± ", dagger: str = DAGGER) -> str:
+    if isinstance(v, Entry):
+        return v.text(sep, dagger)
     if isinstance(v, Interval):
         return v.text(sep)
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.2f}"
@@ -72,7 +112,8 @@ def render_markdown(table: Table, values, note: str = "") -> str:
     ]
     for row, vals in zip(table.rows, values):
         lines.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " |")
-    return "\n".join(lines + ([f"\n{note}"] if note else [])) + "\n"
+    notes = [n for n in (note, NOT_TRAINED_NOTE if any_untrained(values) else "") if n]
+    return "\n".join(lines + [f"\n{n}" for n in notes]) + "\n"
 
 
 def test_set_note(n_test: set[int]) -> str:
@@ -87,34 +128,39 @@ def test_set_note(n_test: set[int]) -> str:
     )
 
 
-CSV_HEADER = ["algorithm", "column", "mean", "ci95", "n_seeds"]
+CSV_HEADER = ["algorithm", "column", "mean", "ci95", "n_seeds", "not_trained"]
 
 
 def render_csv_rows(table: Table, values) -> list[list[str]]:
-    """Long layout, one entry per line: ``algorithm, column, mean, ci95, n_seeds``; ``ci95`` is
-    the half-width of the 95% interval (empty with one seed), an entry the paper leaves out has
+    """Long layout, one entry per line: ``algorithm, column, mean, ci95, n_seeds, not_trained``;
+    ``ci95`` is the half-width of the 95% interval (empty with one seed), ``not_trained`` the
+    seeds whose final model is no better than its start model; an entry the paper leaves out has
     ``-`` as its mean and ``n_seeds`` 0."""
     rows = [CSV_HEADER]
     for row, vals in zip(table.rows, values):
         for column, v in zip(table.columns, vals):
             if v is None or v.n == 0:
-                rows.append([row, column.name, "-", "", "0"])
+                rows.append([row, column.name, "-", "", "0", "0"])
                 continue
             ci = "" if math.isnan(v.half_width) else f"{v.half_width:.2f}"
-            rows.append([row, column.name, f"{v.mean:.2f}", ci, str(v.n)])
+            rows.append(
+                [row, column.name, f"{v.mean:.2f}", ci, str(v.n), str(getattr(v, "untrained", 0))]
+            )
     return rows
 
 
 def render_latex(table: Table, values) -> str:
     cols = "l" + "r" * len(table.columns)
     body = "\n".join(
-        f"{row} & " + " & ".join(_fmt(v, " $\\pm$ ") for v in vals) + r" \\"
+        f"{row} & " + " & ".join(_fmt(v, " $\\pm$ ", "$^\\dagger$") for v in vals) + r" \\"
         for row, vals in zip(table.rows, values)
     )
     header = (
         " & ".join(["Algorithm", *[c.name.replace("r=", "$r=$") for c in table.columns]]) + r" \\"
     )
     note = CI_NOTE.replace("±", "$\\pm$").replace("%", "\\%")
+    if any_untrained(values):
+        note += "; " + NOT_TRAINED_NOTE.replace("*", "").replace(DAGGER, "$^\\dagger$")
     return (
         "\\begin{table}[t]\n\\centering\n"
         f"\\caption{{{table.title} (grasp accuracy, \\%: {note})}}\n"
