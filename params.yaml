@@ -26,14 +26,17 @@ generate:
   seed: 0                        # the synthetic benchmark drawn (objects, poses, renders)
   cornell_views_per_object: 4    # images per synthetic object instance (Cornell: ~3.7)
   heldout_views_per_object: 6    # held-out test views per robot-category instance: 184 x 6 = 1104
-  jacquard_objects: 100           # 200 scenes (the paper's ratio to the 168 "others" images,
-  jacquard_scenes_per_object: 2   # 10.8k / 1008, would be 1800)
+  jacquard_objects: 360           # 1800 scenes: 10.7x the 168 "others" images, the paper's
+  jacquard_scenes_per_object: 5   # ratio of its Jacquard server set to Exp 2's (10.8k / 1008)
+  jacquard_size_px: 256           # render size (Jacquard: 1024); 256 px still gives the 32 px
+                                  # working images 4x oversampling, on 1/16 of the disk; render
+                                  # 1024 px at paper scale (prepare.size_px 224)
   workers: 2
 
 prepare:
   size_px: 32              # working resolution (paper scale: 224)
   cornell_crop_px: 200     # square crop around the grasps in the 640x480 image (paper scale: 300)
-  jacquard_crop_px: 512    # in the 1024x1024 Jacquard image
+  jacquard_crop_px: 512    # in Jacquard's 1024 px frame (a smaller render: the same fraction)
 
 partition:
   n_robots: 20
@@ -83,7 +86,7 @@ distill:                   # FedDF / FedDistill on the server's auxiliary set
 
 server:
   aux_copies: 6            # the server's set is augmented x6: Cornell "others" 168 -> 1008 images
-                           # (the paper's Exp 2 size), Jacquard 200 -> 1200
+                           # (the paper's Exp 2 size), Jacquard 1800 -> 10800 (its Exp 3 size)
 
 fogl:
   beta: 10                 # elimination patience (percentage points), eq. (2)
@@ -99,7 +102,7 @@ fogl:
   aux_margin: 10           # eliminate models this many points below the mean on the server set
   aux_chunks: 4            # auxiliary profile: accuracy on this many chunks of the server set
   aux_eval_images: 256     # server images each local model is scored on (fixed, seeded; 0 = all):
-                           # all 168 "others" in Exp 2, all 200 Jacquard scenes in Exp 3
+                           # all 168 "others" in Exp 2, 256 of the 1800 Jacquard scenes in Exp 3
   light_elimination: auxiliary  # FOGL-l eliminates by the server-set rule (auxiliary) or not (none)
   ensemble: uniform        # uniform | size
 

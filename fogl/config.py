@@ -137,6 +137,7 @@ class GenerateConfig:
     heldout_views_per_object: int
     jacquard_objects: int
     jacquard_scenes_per_object: int
+    jacquard_size_px: int  # the scenes' render size (Jacquard's own: 1024)
     workers: int
 
     @classmethod
@@ -148,6 +149,7 @@ class GenerateConfig:
             g.get("heldout_views_per_object", int, low=1),
             g.get("jacquard_objects", int, low=1),
             g.get("jacquard_scenes_per_object", int, low=1),
+            g.get("jacquard_size_px", int, low=64, high=4096),
             g.get("workers", int, low=1),
         )
 

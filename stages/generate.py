@@ -51,11 +51,12 @@ def main() -> None:
             cfg.jacquard_scenes_per_object,
             cfg.workers,
             progress("render jacquard", "img"),
+            cfg.jacquard_size_px,
         )
     mb = (directory_size_bytes(CORNELL_OUT) + directory_size_bytes(JACQUARD_OUT)) / 1e6
     print(
         f"generate: 885 Cornell-layout images, {len(heldout)} held-out views of their objects, "
-        f"{n_jacquard} Jacquard-layout scenes, {mb:.1f} MB on disk"
+        f"{n_jacquard} Jacquard-layout scenes at {cfg.jacquard_size_px} px, {mb:.1f} MB on disk"
     )
 
 

@@ -20,9 +20,11 @@ def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
     run(["dvc", "repro", "partition", "data_report", "synthetic_report"], repo)
     raw = repo / "data" / "raw"
     size = tree_size_bytes(raw)
-    # about 77 MB of Cornell-layout images, 94 MB of held-out views, 61 MB of Jacquard scenes
+    # about 77 MB of Cornell-layout images, 94 MB of held-out views, 78 MB of Jacquard scenes
     assert size <= 280e6, f"synthetic data takes {size / 1e6:.1f} MB on disk"
     assert len(list((raw / "synthetic-cornell").glob("[0-9][0-9]/pcd*r.png"))) == 885
+    # the server's Jacquard-like set: 10.7x the 168 "others" images, as in the paper (10.8k / 1008)
+    assert len(list((raw / "synthetic-jacquard").glob("*/*_RGB.png"))) == 1800
     # 6 new views of each of the 184 robot-category instances; the server's "others" get none
     assert len(list((raw / "synthetic-cornell" / "heldout").glob("*/pcd*r.png"))) == 1104
     with (repo / "data" / "prepared" / "cornell-heldout" / "index.csv").open() as f:

@@ -3,7 +3,7 @@ set).
 
 Layout (one folder per object, several rendered scenes ``k`` per object)::
 
-    <root>/<object>/<k>_<object>_RGB.png             1024x1024 RGB
+    <root>/<object>/<k>_<object>_RGB.png             1024x1024 RGB (any square size is read)
     <root>/<object>/<k>_<object>_perfect_depth.tiff  float32 depth (metres), rendered
     <root>/<object>/<k>_<object>_stereo_depth.tiff   float32 depth from simulated stereo (noisy)
     <root>/<object>/<k>_<object>_mask.png            object mask (0 / 255)
@@ -36,6 +36,7 @@ from .images import (
 )
 
 DEPTH_KINDS = ("perfect", "stereo")
+FRAME_PX = 1024  # the dataset's image size; crops are given in this frame (smaller renders scale)
 
 
 @dataclass(frozen=True)

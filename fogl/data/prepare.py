@@ -10,7 +10,7 @@ from ..errors import DataError
 from .categories import load_category_map, recategorise
 from .cornell import UNKNOWN_IMAGE, index_cornell, read_cornell_image, read_object_names
 from .issues import DataIssues
-from .jacquard import index_jacquard, read_jacquard_image
+from .jacquard import FRAME_PX, index_jacquard, read_jacquard_image
 from .prepared import prepare_image
 
 
@@ -76,13 +76,16 @@ def prepare_cornell_folder(
 def prepare_jacquard_folder(
     root: str | Path, crop_px: int, size_px: int, depth_kind: str, progress=None
 ) -> dict:
-    """Prepare every scene of a Jacquard-layout folder (category ``jacquard``)."""
+    """Prepare every scene of a Jacquard-layout folder (category ``jacquard``). ``crop_px`` is
+    the crop in Jacquard's 1024 px frame: a scene of another size is cropped at the same fraction
+    of its width."""
     scenes = index_jacquard(root)
     out = {"rgb": [], "depth": [], "rectangles": [], "index": []}
     for scene in progress(scenes) if progress else scenes:
         sample = read_jacquard_image(scene, depth_kind)
+        crop = max(1, round(crop_px * sample["rgb"].shape[1] / FRAME_PX))
         rgb, depth, rects = prepare_image(
-            sample["rgb"], sample["depth"], sample["positives"], crop_px, size_px
+            sample["rgb"], sample["depth"], sample["positives"], crop, size_px
         )
         out["rgb"].append(rgb)
         out["depth"].append(depth)

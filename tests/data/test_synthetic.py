@@ -7,6 +7,7 @@ from fogl.config import DataConfig
 from fogl.data.categories import TABLE_I, load_category_map, recategorise
 from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
 from fogl.data.jacquard import index_jacquard, read_jacquard_image
+from fogl.data.prepare import prepare_jacquard_folder
 from fogl.data.synthetic import (
     CORNELL_IDS,
     default_cornell_plan,
@@ -94,6 +95,35 @@ def test_jacquard_layout_reads_back(tmp_path):
     assert len(sample["positives"]) == len(direct["grasps"])
     # a different domain: the floor is grey, not a white table
     assert np.median(sample["rgb"]) < 200
+
+
+def test_a_small_jacquard_render_is_the_large_scene_scaled(tmp_path):
+    big = render_jacquard_scene(5, 1, seed=0)
+    small = render_jacquard_scene(5, 1, seed=0, size=256)
+    assert small["rgb"].shape == (256, 256, 3) and small["stereo"].shape == (256, 256)
+    # the same draws: every grasp line's lengths / 4, its angle unchanged
+    k = np.array([0.25, 0.25, 1.0, 0.25, 0.25])
+    np.testing.assert_allclose(small["grasps"], big["grasps"] * k, rtol=1e-12, atol=1e-9)
+    # the object covers the same share of the image and lies in the same place
+    assert small["mask"].mean() == pytest.approx(big["mask"].mean(), rel=0.05)
+    centre = [np.argwhere(s["mask"]).mean(axis=0) / len(s["mask"]) for s in (small, big)]
+    np.testing.assert_allclose(centre[0], centre[1], atol=0.01)
+    assert write_synthetic_jacquard(tmp_path, seed=0, objects=1, scenes_per_object=1, size=64) == 1
+    assert read_jacquard_image(index_jacquard(tmp_path)[0])["rgb"].shape == (64, 64, 3)
+
+
+def test_prepare_crops_a_small_jacquard_render_at_the_same_fraction(tmp_path):
+    for size in (1024, 256):
+        write_synthetic_jacquard(tmp_path / str(size), 0, 2, 1, size=size)
+    big, small = (
+        prepare_jacquard_folder(tmp_path / str(size), 512, 32, "perfect") for size in (1024, 256)
+    )
+    for a, b in zip(big["rectangles"], small["rectangles"]):
+        # the same grasps in the 32 px crop, to the crop origin's rounding: whole pixels of the
+        # render, one 256 px pixel = 0.25 working px
+        np.testing.assert_allclose(a, b, atol=0.25)
+    for a, b in zip(big["rgb"], small["rgb"]):
+        assert np.abs(a.astype(int) - b.astype(int)).mean() < 6  # and about the same picture
 
 
 def test_heldout_views_are_new_views_of_the_same_instances(tmp_path):

@@ -25,6 +25,7 @@ def render_object(
     table_depth: np.ndarray,
     light: np.ndarray,
     shadow_offset=(6, 8),
+    shadow_sigma: float = 6.0,
 ):
     """Render an object onto a background.
 
@@ -35,6 +36,7 @@ def render_object(
         table_depth: ``(H, W)`` float32 depth of the empty table (metres).
         light: unit 2-vector, direction of the light in the image plane (for shading).
         shadow_offset: ``(rows, columns)`` the shadow falls away from the object (pixels).
+        shadow_sigma: blur of the shadow's edge (pixels).
 
     Returns:
         ``(rgb, depth, mask)``: ``(H, W, 3)`` uint8, ``(H, W)`` float32 metres, ``(H, W)`` bool.
@@ -60,7 +62,7 @@ def render_object(
         mask_all |= m
     # soft shadow of the whole object on the table
     shifted = np.roll(mask_all.astype(np.float32), shadow_offset, axis=(0, 1))
-    shadow = cv2.GaussianBlur(shifted, (0, 0), 6)
+    shadow = cv2.GaussianBlur(shifted, (0, 0), shadow_sigma)
     rgb *= (1.0 - 0.28 * shadow)[..., None]
     for part, m in zip(model.parts, part_masks):
         if not m.any():
