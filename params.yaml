@@ -106,11 +106,13 @@ fogl:
   light_elimination: auxiliary  # FOGL-l eliminates by the server-set rule (auxiliary) or not (none)
   ensemble: uniform        # uniform | size
 
-regressors:                # Exp 5's AlexNet and ResNet-50: their own, much smaller budget at this scale
-  rounds: 2
-  local_epochs: 1
+regressors:                # Exp 5's AlexNet and ResNet-50: their own, smaller budget at this scale
+  rounds: 6                # the rounds FOGL needs (a Step 1 that can end by its rule, then Step 2);
+  local_epochs: 1          # 1 epoch: their Oracle then scores AlexNet 49.9 +- 6.3, ResNet-50
+                           # 64.9 +- 30.6 (3 epochs: both 79, at 3x the time: ResNet-50's cells
+                           # would add about 6 h to dvc repro on two cores; reports/backbone_budget.md)
   batch_size: 16
-  step1_max_rounds: 1      # FOGL's Step-1 cap for them (< rounds)
+  step1_max_rounds: 5      # FOGL's Step-1 cap for them (< rounds)
 
 pretrain:
   epochs: 10               # Exp 4: central training on the server's set before federating
