@@ -94,8 +94,9 @@ fogl:
                            # times (not necessarily in a row)
   step1_max_rounds: 5      # cap on Step 1; must leave rounds for Step 2 (< train.rounds). When it
                            # ends Step 1, Step 2 drops the robots eliminated in most Step-1 rounds
-  views: 8                 # exact views (90-degree turns, mirror images) each validation image is
-                           # scored under in the cross-evaluation, 1..8
+  views: 4                 # exact views (90-degree turns, mirror images) each validation image is
+                           # scored under in the cross-evaluation, 1..8; 4 and 8 leave fewer wrong
+                           # eliminations than 1 or 2, alike (reports/fogl_mechanism.md)
   bandwidth: estimate      # mean-shift bandwidth (points), or estimate it:
   bandwidth_quantile: 0.3  #   mean distance to the quantile-th nearest other robot (>= 1st)...
   bandwidth_noise_floor: 2.0  # ...but at least this x the robots' measurement-noise distance

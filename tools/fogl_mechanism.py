@@ -4,6 +4,7 @@ is scored under. Written to reports/fogl_mechanism.md (+ .json).
 
     python tools/fogl_mechanism.py                               # views 1 2 4 8, IID and r = 1
     python tools/fogl_mechanism.py --views 8 --r 0 0.25 0.5 0.75 1 --algorithms fedavg fednova
+    python tools/fogl_mechanism.py --from-json                   # the report again, from the json
 
 Every run is a FOGL cell of Table II (no data on the server) at the default params with
 ``fogl.views`` set. It reports what the mechanism did, never how accurate FOGL came out: the
@@ -143,6 +144,22 @@ def summary_row(runs: list[dict]) -> list[str]:
     ]
 
 
+def pooled_rows(results: dict, views: list[int]) -> list[str]:
+    """Per number of views, every elimination of every cell and seed: how many, and the share
+    whose replacement scores lower on the test set (± its 95% interval)."""
+    lines = [
+        "Pooled over the cells and seeds above, per number of views:",
+        "",
+        "| views | eliminations | replacements worse (%) |",
+        "|---|---|---|",
+    ]
+    for k in views:
+        gains = [g for (_, _, v, _), r in results.items() if v == k for g in r["replacement_gain"]]
+        worse = mean_ci(100.0 * (g < 0) for g in gains)
+        lines.append(f"| {k} | {len(gains)} | {worse.text()} |")
+    return lines
+
+
 def main() -> None:
     base = Settings.load(ROOT / "params.yaml")
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -151,19 +168,34 @@ def main() -> None:
     ap.add_argument("--algorithms", nargs="+", default=["fedavg"])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(base.seeds))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--from-json", action="store_true", help="write the report from the saved runs")
     args = ap.parse_args()
-    cells = [(a, r) for a in args.algorithms for r in args.r]
-    tasks = [(a, r, k, s) for k in args.views for a, r in cells for s in args.seeds]
-    t0 = time.perf_counter()
-    results = study_results(
-        _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "fogl mechanism"
-    )
-    minutes = (time.perf_counter() - t0) / 60
-    command = (
-        f"python tools/fogl_mechanism.py --views {' '.join(map(str, args.views))} --r "
-        f"{' '.join(f'{r:g}' for r in args.r)} --algorithms {' '.join(args.algorithms)} --seeds "
-        f"{' '.join(map(str, args.seeds))}"
-    )
+    if args.from_json:
+        saved = json.loads(OUT.with_suffix(".json").read_text())
+        command, minutes = saved["command"], saved["minutes"]
+        results = {}
+        for key, run in saved["runs"].items():
+            a, r, k, s = key.split("|")
+            results[(a, float(r[2:]), int(k[6:]), int(s[5:]))] = run
+        args.algorithms = sorted({a for a, _, _, _ in results})
+        args.r, args.views = (
+            sorted({r for _, r, _, _ in results}),
+            sorted({k for *_, k, _ in results}),
+        )
+        args.seeds = sorted({s for *_, s in results})
+    else:
+        cells = [(a, r) for a in args.algorithms for r in args.r]
+        tasks = [(a, r, k, s) for k in args.views for a, r in cells for s in args.seeds]
+        t0 = time.perf_counter()
+        results = study_results(
+            _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "fogl mechanism"
+        )
+        minutes = (time.perf_counter() - t0) / 60
+        command = (
+            f"python tools/fogl_mechanism.py --views {' '.join(map(str, args.views))} --r "
+            f"{' '.join(f'{r:g}' for r in args.r)} --algorithms {' '.join(args.algorithms)} "
+            f"--seeds {' '.join(map(str, args.seeds))}"
+        )
     f = base.fogl
     lines = [
         "# FOGL's mechanism against the number of validation views",
@@ -193,14 +225,14 @@ def main() -> None:
                 runs = [results[(a, r, k, s)] for s in args.seeds]
                 column = "IID" if r == 0 else f"r={r:g}"
                 lines.append(f"| {k} | fogl-{a} {column} | " + " | ".join(summary_row(runs)) + " |")
-    lines += [""] + floor_calibration()
+    lines += [""] + pooled_rows(results, args.views) + [""] + floor_calibration()
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
     raw = {f"{a}|r={r:g}|views={k}|seed={s}": v for (a, r, k, s), v in results.items()}
     OUT.with_suffix(".json").write_text(
-        json.dumps({"command": command, "runs": raw}, indent=1) + "\n"
+        json.dumps({"command": command, "minutes": minutes, "runs": raw}, indent=1) + "\n"
     )
-    print(f"fogl mechanism: {len(tasks)} runs in {minutes:.0f} min; report {OUT}.md")
+    print(f"fogl mechanism: {len(results)} runs in {minutes:.0f} min; report {OUT}.md")
 
 
 if __name__ == "__main__":
