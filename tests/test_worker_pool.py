@@ -3,8 +3,11 @@ parent as itself (with the worker's traceback as its cause), and so is an initia
 
 import pytest
 
+from fogl.data.prepared import write_prepared
 from fogl.errors import ConfigError
-from fogl.experiments.pool import WorkerPool
+from fogl.experiments.pool import STUDY, WorkerPool, run_study
+
+from .tiny import tiny_prepared
 
 
 def square(x: int) -> int:
@@ -34,3 +37,18 @@ def test_an_initializers_error_is_raised_in_the_parent():
     with pytest.raises(ConfigError, match="settings are bad"):
         with WorkerPool(2, bad_initializer) as pool:
             list(pool.imap_unordered(square, range(4)))
+
+
+def prepared_images(task: int) -> tuple[int, tuple]:
+    data = STUDY["data"]
+    return task, (STUDY["params"], len(data.cornell.rgb), data.jacquard is None)
+
+
+def test_a_study_runs_on_workers_holding_the_repositorys_data(tmp_path):
+    p = tiny_prepared()
+    out = tmp_path / "data" / "prepared" / "cornell"
+    write_prepared(out, list(p.rgb), list(p.depth), list(p.rectangles), p.index, p.meta)
+    results, minutes = run_study(prepared_images, [0, 1, 2], 2, "study", tmp_path)
+    # no Jacquard set prepared: the workers hold the Cornell images alone
+    expected = (str(tmp_path / "params.yaml"), len(p.rgb), True)
+    assert results == {k: expected for k in range(3)} and minutes >= 0

@@ -15,27 +15,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
-from fogl.experiments import CellSpec, Datasets, build_run
-from fogl.experiments.pool import study_results
+from fogl.experiments import CellSpec, build_run
+from fogl.experiments.pool import STUDY, run_study
 from fogl.experiments.settings import Settings
 from fogl.reporting.intervals import mean_ci
 from fogl.reporting.measurement import machine
 
 ROOT = Path(__file__).resolve().parents[1]
-PREPARED = ROOT / "data" / "prepared"
 OUT = ROOT / "reports" / "backbone_budget"
-
-_W: dict = {}
-
-
-def _init(params_path: str) -> None:
-    _W["params"] = params_path
-    _W["data"] = Datasets.load(
-        PREPARED / "cornell", PREPARED / "jacquard", PREPARED / "cornell-heldout"
-    )
 
 
 def _task(task: tuple) -> tuple[tuple, dict]:
@@ -45,9 +34,9 @@ def _task(task: tuple) -> tuple[tuple, dict]:
         "regressors.local_epochs": epochs,
         "regressors.step1_max_rounds": rounds - 1,
     }
-    settings = Settings.load(_W["params"], overrides)
+    settings = Settings.load(STUDY["params"], overrides)
     spec = CellSpec("oracle", 1.0, scenario="cornell", backbone=backbone, seed=seed)
-    res = build_run(spec, settings, _W["data"]).execute()
+    res = build_run(spec, settings, STUDY["data"]).execute()
     return task, {
         "accuracy": res.accuracy,
         "start": res.start_accuracy,
@@ -71,11 +60,7 @@ def main() -> None:
     args = ap.parse_args()
     tasks = [(b, k, s) for k in args.budgets for b in args.backbones for s in args.seeds]
     tasks.sort(key=lambda t: -t[1][0] * t[1][1])  # the longest first: the pool ends together
-    t0 = time.perf_counter()
-    results = study_results(
-        _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "backbone budget"
-    )
-    minutes = (time.perf_counter() - t0) / 60
+    results, minutes = run_study(_task, tasks, args.workers, "backbone budget", ROOT)
     names = " ".join(f"{r}x{e}" for r, e in args.budgets)
     command = (
         f"python tools/backbone_budget.py --budgets {names} --backbones "

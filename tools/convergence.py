@@ -16,21 +16,19 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
-from fogl.experiments import CellSpec, Datasets, run_cell
-from fogl.experiments.pool import study_results
+from fogl.experiments import CellSpec, run_cell
+from fogl.experiments.pool import STUDY, run_study
 from fogl.experiments.settings import Settings
 from fogl.reporting.figures import learning_curves
 from fogl.reporting.intervals import mean_ci
 from fogl.reporting.measurement import machine
 
 ROOT = Path(__file__).resolve().parents[1]
-PREPARED = ROOT / "data" / "prepared"
 OUT = ROOT / "reports" / "convergence"
 FIG = ROOT / "reports" / "figures" / "convergence.png"
 CELLS = {
@@ -38,8 +36,6 @@ CELLS = {
     "FedAvg IID": CellSpec("fedavg", 0.0),
     "FedAvg r=1.0": CellSpec("fedavg", 1.0),
 }
-
-_W: dict = {}
 
 
 def budget_overrides(base: Settings, rounds: int) -> dict:
@@ -49,19 +45,12 @@ def budget_overrides(base: Settings, rounds: int) -> dict:
     return {"train.rounds": rounds, "train.lr_decay": decay, "fogl.step1_max_rounds": cap}
 
 
-def _init(params_path: str) -> None:
-    _W["params"] = params_path
-    _W["data"] = Datasets.load(
-        PREPARED / "cornell", PREPARED / "jacquard", PREPARED / "cornell-heldout"
-    )
-
-
 def _task(task: tuple) -> tuple[tuple, dict]:
     name, rounds, seed = task
-    base = Settings.load(_W["params"])
-    settings = Settings.load(_W["params"], budget_overrides(base, rounds))
+    base = Settings.load(STUDY["params"])
+    settings = Settings.load(STUDY["params"], budget_overrides(base, rounds))
     spec = replace(CELLS[name], seed=seed)
-    res = run_cell(spec, settings, _W["data"])
+    res = run_cell(spec, settings, STUDY["data"])
     return task, {"accuracy": res.accuracy, "history": res.history, "seconds": res.seconds}
 
 
@@ -75,11 +64,7 @@ def main() -> None:
     tasks = [
         (n, r, s) for r in sorted(args.budgets, reverse=True) for n in CELLS for s in args.seeds
     ]
-    t0 = time.perf_counter()
-    results = study_results(
-        _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "convergence"
-    )
-    minutes = (time.perf_counter() - t0) / 60
+    results, minutes = run_study(_task, tasks, args.workers, "convergence", ROOT)
     budgets = sorted(args.budgets)
     command = (
         f"python tools/convergence.py --budgets {' '.join(map(str, budgets))} --seeds "

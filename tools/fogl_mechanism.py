@@ -18,14 +18,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
 import numpy as np
 
 import fogl.method.fogl as fogl_method
-from fogl.experiments import CellSpec, Datasets, build_run
-from fogl.experiments.pool import study_results
+from fogl.experiments import CellSpec, build_run
+from fogl.experiments.pool import STUDY, run_study
 from fogl.experiments.settings import Settings
 from fogl.federated.evaluation import correct_from_outputs, many_outputs
 from fogl.method import canonical_labels
@@ -35,10 +34,7 @@ from fogl.reporting.intervals import mean_ci
 from fogl.reporting.measurement import machine
 
 ROOT = Path(__file__).resolve().parents[1]
-PREPARED = ROOT / "data" / "prepared"
 OUT = ROOT / "reports" / "fogl_mechanism"
-
-_W: dict = {}
 
 
 class JudgedCrossEvaluation(fogl_method.CrossEvaluation):
@@ -61,17 +57,10 @@ class JudgedCrossEvaluation(fogl_method.CrossEvaluation):
         return out
 
 
-def _init(params_path: str) -> None:
-    _W["params"] = params_path
-    _W["data"] = Datasets.load(
-        PREPARED / "cornell", PREPARED / "jacquard", PREPARED / "cornell-heldout"
-    )
-
-
 def _task(task: tuple) -> tuple[tuple, dict]:
     algorithm, r, views, seed = task
-    settings = Settings.load(_W["params"], {"fogl.views": views})
-    run = build_run(CellSpec(algorithm, r, variant="fogl", seed=seed), settings, _W["data"])
+    settings = Settings.load(STUDY["params"], {"fogl.views": views})
+    run = build_run(CellSpec(algorithm, r, variant="fogl", seed=seed), settings, STUDY["data"])
     JudgedCrossEvaluation.env_test, JudgedCrossEvaluation.gains = run.env.test, []
     fogl_method.CrossEvaluation = JudgedCrossEvaluation  # this worker's Step 1 uses the judge
     res = run.execute()
@@ -186,11 +175,7 @@ def main() -> None:
     else:
         cells = [(a, r) for a in args.algorithms for r in args.r]
         tasks = [(a, r, k, s) for k in args.views for a, r in cells for s in args.seeds]
-        t0 = time.perf_counter()
-        results = study_results(
-            _task, tasks, args.workers, _init, (str(ROOT / "params.yaml"),), "fogl mechanism"
-        )
-        minutes = (time.perf_counter() - t0) / 60
+        results, minutes = run_study(_task, tasks, args.workers, "fogl mechanism", ROOT)
         command = (
             f"python tools/fogl_mechanism.py --views {' '.join(map(str, args.views))} --r "
             f"{' '.join(f'{r:g}' for r in args.r)} --algorithms {' '.join(args.algorithms)} "

@@ -6,6 +6,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import multiprocessing.connection as mp_connection
 import signal
+import time
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -139,6 +140,26 @@ class WorkerPool:
 
 
 _DONE = object()
+
+
+STUDY: dict = {}  # in a study tool's worker: "params" (the params file) and "data" (Datasets)
+
+
+def study_worker(params_path: str, prepared_dir: str) -> None:
+    """Initialiser of a study tool's workers: the params file's path and the pipeline's prepared
+    sets (``<prepared_dir>/{cornell,jacquard,cornell-heldout}``), in :data:`STUDY`."""
+    root = Path(prepared_dir)
+    STUDY["params"] = params_path
+    STUDY["data"] = Datasets.load(root / "cornell", root / "jacquard", root / "cornell-heldout")
+
+
+def run_study(fn, tasks: Sequence, workers: int, desc: str, repo: Path) -> tuple[dict, float]:
+    """:func:`study_results` on workers holding ``repo``'s params and prepared data
+    (:func:`study_worker`), and the minutes it took."""
+    t0 = time.perf_counter()
+    args = (str(repo / "params.yaml"), str(repo / "data" / "prepared"))
+    results = study_results(fn, tasks, workers, study_worker, args, desc)
+    return results, (time.perf_counter() - t0) / 60
 
 
 def study_results(fn, tasks: Sequence, workers: int, initializer, initargs, desc: str) -> dict:
