@@ -77,7 +77,7 @@ def table_values(
 
 
 def any_untrained(values) -> bool:
-    return any(isinstance(v, Entry) and v.untrained for row in values for v in row)
+    return any(v is not None and v.untrained for row in values for v in row)
 
 
 def seed_values(tables, accuracy: dict[str, float]) -> dict[tuple[int, str, str], float | None]:
@@ -94,11 +94,9 @@ def seed_values(tables, accuracy: dict[str, float]) -> dict[tuple[int, str, str]
     return out
 
 
-def _fmt(v: Interval | float | None, sep: str = " ± ", dagger: str = DAGGER) -> str:
+def _fmt(v: Entry | float | None, sep: str = " ± ", dagger: str = DAGGER) -> str:
     if isinstance(v, Entry):
         return v.text(sep, dagger)
-    if isinstance(v, Interval):
-        return v.text(sep)
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.2f}"
 
 
@@ -143,9 +141,7 @@ def render_csv_rows(table: Table, values) -> list[list[str]]:
                 rows.append([row, column.name, "-", "", "0", "0"])
                 continue
             ci = "" if math.isnan(v.half_width) else f"{v.half_width:.2f}"
-            rows.append(
-                [row, column.name, f"{v.mean:.2f}", ci, str(v.n), str(getattr(v, "untrained", 0))]
-            )
+            rows.append([row, column.name, f"{v.mean:.2f}", ci, str(v.n), str(v.untrained)])
     return rows
 
 
