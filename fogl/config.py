@@ -6,6 +6,7 @@ Each stage reads only its own sections. A missing key, a wrong type or an out-of
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -44,6 +45,21 @@ class Params:
 
     def key(self, name: str) -> str:
         return f"{self.path}.{name}" if self.path else name
+
+    def with_overrides(self, overrides: dict[str, Any], source: str | None = None) -> Params:
+        """A copy with each dotted key of ``overrides`` set to its value; a key these params do
+        not have is an error (it would add a param that nothing reads)."""
+        data = copy.deepcopy(self.data)
+        where = source or self.source
+        for dotted, value in overrides.items():
+            node = data
+            *parents, leaf = dotted.split(".")
+            for k in parents:
+                node = node.get(k) if isinstance(node, dict) else None
+            if not isinstance(node, dict) or leaf not in node:
+                raise ConfigError(f"{where}: {dotted} is not a key of {self.source}")
+            node[leaf] = value
+        return Params(data, self.path, where if source is None else f"{self.source} + {source}")
 
     def section(self, name: str) -> Params:
         if name not in self.data:

@@ -114,3 +114,29 @@ def test_precision_check_reads_both_table_layouts():
     wide = "algorithm,IID,r=1.0\nFedAvg,50.00,-\n"
     long = "algorithm,column,mean,ci95,n_seeds\nFedAvg,IID,50.00,1.20,3\nFedAvg,r=1.0,-,,0\n"
     assert accuracy_cells(wide) == accuracy_cells(long) == {("FedAvg", "IID"): 50.0}
+
+
+def test_the_paper_profile_validates_and_becomes_one_dvc_exp_run(tmp_path):
+    from tools.run_profile import ROOT, profile_command
+
+    cmd = profile_command(ROOT / "profiles" / "paper.yaml", ROOT / "params.yaml", ["--queue"])
+    assert cmd[:5] == ["dvc", "exp", "run", "-n", "profile-paper"] and cmd[-1] == "--queue"
+    sets = dict(a.split("=", 1) for a in cmd[6:-1:2])
+    assert sets["train.rounds"] == "50" and sets["train.lr_decay"] == "0.966"
+    assert sets["generate.jacquard_size_px"] == "1024" and sets["model.dropout"] == "0.1"
+    # the schedule stays sensible over 50 rounds: the default's total decay, not 0.75^50
+    assert 0.966**50 == pytest.approx(0.75**6, rel=0.01)
+
+
+def test_a_profile_key_params_yaml_lacks_or_a_bad_value_is_named(tmp_path):
+    from fogl.errors import ConfigError
+    from tools.run_profile import ROOT, profile_command
+
+    typo = tmp_path / "typo.yaml"
+    typo.write_text("train:\n  roundz: 3\n")
+    with pytest.raises(ConfigError, match="train.roundz is not a key"):
+        profile_command(typo, ROOT / "params.yaml", [])
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("train:\n  rounds: 0\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: train.rounds = 0 must be >= 1"):
+        profile_command(bad, ROOT / "params.yaml", [])

@@ -56,14 +56,7 @@ class Settings:
     @classmethod
     def load(cls, path: str | Path = "params.yaml", overrides: dict | None = None) -> Settings:
         """Settings from a params file, with ``overrides`` (dotted key -> value) applied first."""
-        p = Params.load(path)
-        for dotted, value in (overrides or {}).items():
-            node = p.data
-            keys = dotted.split(".")
-            for k in keys[:-1]:
-                node = node[k]
-            node[keys[-1]] = value
-        return cls.from_params(p)
+        return cls.from_params(Params.load(path).with_overrides(overrides or {}))
 
     @classmethod
     def from_params(cls, p: Params) -> Settings:
