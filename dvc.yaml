@@ -7,6 +7,7 @@ stages:
     deps:
       - fogl/__init__.py
       - fogl/cli.py
+      - fogl/compute.py
       - fogl/config.py
       - fogl/data/__init__.py
       - fogl/data/augment.py
@@ -201,6 +202,7 @@ stages:
     deps:
       - fogl/__init__.py
       - fogl/cli.py
+      - fogl/compute.py
       - fogl/config.py
       - fogl/data/__init__.py
       - fogl/data/augment.py
@@ -249,6 +251,8 @@ stages:
       - fogl
       - pretrain
       - compute.torch_threads
+      - compute.device
+      - compute.deterministic
     outs:
       - results/focus/baseline
 
@@ -257,6 +261,7 @@ stages:
     deps:
       - fogl/__init__.py
       - fogl/cli.py
+      - fogl/compute.py
       - fogl/config.py
       - fogl/data/__init__.py
       - fogl/data/augment.py
@@ -295,6 +300,7 @@ stages:
     deps:
       - fogl/__init__.py
       - fogl/cli.py
+      - fogl/compute.py
       - fogl/config.py
       - fogl/data/__init__.py
       - fogl/data/augment.py
@@ -334,6 +340,7 @@ stages:
     deps:
       - fogl/__init__.py
       - fogl/cli.py
+      - fogl/compute.py
       - fogl/config.py
       - fogl/data/__init__.py
       - fogl/data/augment.py
@@ -385,6 +392,8 @@ stages:
       - fogl
       - pretrain
       - compute.torch_threads
+      - compute.device
+      - compute.deterministic
       - tracking.mlflow
     metrics:
       - reports/metrics.json:
@@ -411,6 +420,7 @@ stages:
       deps:
         - fogl/__init__.py
         - fogl/cli.py
+        - fogl/compute.py
         - fogl/config.py
         - fogl/data/__init__.py
         - fogl/data/augment.py
@@ -468,6 +478,7 @@ stages:
     deps:
       - fogl/__init__.py
       - fogl/cli.py
+      - fogl/compute.py
       - fogl/config.py
       - fogl/data/__init__.py
       - fogl/data/augment.py

@@ -121,6 +121,8 @@ pretrain:
 compute:
   workers: 2               # processes running table cells side by side
   torch_threads: 1         # per worker process
+  device: auto             # auto (CUDA where there is a GPU, else the CPU) | cpu | cuda
+  deterministic: true      # on CUDA: deterministic kernels, so a seed gives the same numbers
 
 tracking:
   mlflow: true             # log every cell and focus run to MLflow (sqlite:///<repo>/mlflow.db)

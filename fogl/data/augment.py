@@ -83,7 +83,9 @@ def warp_images(images: torch.Tensor, matrices: np.ndarray) -> torch.Tensor:
     from_norm = _inverse(to_norm)
     theta = np.stack([compose(to_norm, _inverse(m), from_norm) for m in matrices])
     grid = F.affine_grid(
-        torch.as_tensor(theta, dtype=images.dtype), list(images.shape), align_corners=False
+        torch.as_tensor(theta, dtype=images.dtype, device=images.device),
+        list(images.shape),
+        align_corners=False,
     )
     return F.grid_sample(images, grid, mode="bilinear", padding_mode="border", align_corners=False)
 

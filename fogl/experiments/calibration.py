@@ -111,7 +111,15 @@ def central_accuracy(settings: Settings, data: Datasets, split: Split, seed: int
         "test": split.test.tolist(),
         "auxiliary": [],
     }
-    env = build_environment(data.cornell, partition, settings.model, settings.train, seed, "none")
+    env = build_environment(
+        data.cornell,
+        partition,
+        settings.model,
+        settings.train,
+        seed,
+        "none",
+        device=settings.device,
+    )
     if data.heldout is not None and len(split.heldout):
         held = GraspData.from_prepared(data.heldout, split.heldout)
         env = replace(env, test=GraspData.concat([env.test, held]))

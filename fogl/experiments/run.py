@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from ..compute import deterministic_cuda
 from ..config import PartitionConfig
 from ..data.partition import make_partition
 from ..data.prepared import PreparedDataset, load_prepared
@@ -155,7 +156,8 @@ def start_state(spec: CellSpec, env: Environment, settings: Settings) -> State:
 
     The pretrained model depends only on the server's set and the settings, not on the cell, so a
     process computes it once per (init, settings) and reuses it."""
-    state = initial_state(settings.model, settings.seed)
+    # drawn on the CPU (the same weights on every device), then put where the run is
+    state = {k: v.to(env.device) for k, v in initial_state(settings.model, settings.seed).items()}
     if spec.init == "scratch":
         return state
     data = env.server_eval
@@ -184,6 +186,8 @@ def build_run(
     t0 = time.perf_counter()
     settings = settings.with_seed(spec.seed).for_backbone(spec.backbone)
     torch.set_num_threads(settings.torch_threads)
+    if settings.device == "cuda" and settings.deterministic:
+        deterministic_cuda()
     if partition is None:
         partition = partition_for(data.cornell, settings.partition, spec.r)
     env = build_environment(
@@ -197,6 +201,7 @@ def build_run(
         settings.distill,
         settings.aux_copies,
         data.heldout,
+        settings.device,
     )
     return Run(spec, settings, env, time.perf_counter() - t0)
 

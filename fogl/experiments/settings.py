@@ -6,6 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from ..compute import DEVICES, resolve_device
 from ..config import Params, PartitionConfig, run_seeds, working_size
 from ..data.augment import AugmentConfig
 from ..data.views import N_VIEWS
@@ -19,7 +20,8 @@ from ..models import ModelConfig
 @dataclass(frozen=True)
 class Settings:
     """Everything one simulated run needs, from params.yaml (seeds and the sections partition,
-    model, train, regressors, fedprox, distill, server, fogl, pretrain, compute.torch_threads)."""
+    model, train, regressors, fedprox, distill, server, fogl, pretrain, compute.torch_threads and
+    compute.device)."""
 
     seed: int  # this run's seed (partition, initial model, training draws): see with_seed
     seeds: tuple[int, ...]  # every seed a table cell or the focus experiment runs over
@@ -34,6 +36,8 @@ class Settings:
     fogl: FoglConfig
     pretrain_epochs: int
     torch_threads: int
+    device: str  # "cpu" | "cuda": compute.device resolved on this machine (part of a cell's key)
+    deterministic: bool  # on CUDA: deterministic kernels (compute.deterministic)
     regressor_train: TrainConfig  # Exp 5's AlexNet / ResNet-50 (the default scale shrinks them)
     regressor_rounds: int
     regressor_step1_max_rounds: int
@@ -156,6 +160,10 @@ class Settings:
             fogl=fogl,
             pretrain_epochs=p.section("pretrain").get("epochs", int, low=1),
             torch_threads=p.section("compute").get("torch_threads", int, low=1),
+            device=resolve_device(
+                p.section("compute").get("device", str, choices=DEVICES), "compute.device"
+            ).type,
+            deterministic=p.section("compute").get("deterministic", bool),
             regressor_train=replace(
                 train,
                 epochs=g.get("local_epochs", int, low=1),

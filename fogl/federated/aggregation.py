@@ -30,7 +30,7 @@ def weighted_average(states: Sequence[State], weights: Sequence[float]) -> State
     out = {}
     for key, ref in states[0].items():
         # a running float64 sum: memory stays at one model, whatever the number of robots
-        total = torch.zeros(ref.shape, dtype=torch.float64)
+        total = torch.zeros(ref.shape, dtype=torch.float64, device=ref.device)
         for pi, s in zip(p, states):
             total.add_(s[key].double(), alpha=float(pi))
         out[key] = (

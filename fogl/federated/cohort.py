@@ -71,7 +71,7 @@ def _stack_cache(model: GRConvNet) -> dict[int, GRConvNet]:
 def _stack(model: GRConvNet, n: int) -> GRConvNet:
     cache = _stack_cache(model)
     if n not in cache:
-        cache[n] = model.stacked(n).train()
+        cache[n] = model.stacked(n).to(next(model.parameters()).device).train()
     return cache[n]
 
 
@@ -139,7 +139,7 @@ def train_cohort(
                 r_all = np.stack(
                     [transform_rectangles(r, mm) for r, mm in zip(r_all, mats)]
                 ).astype(np.float32)
-            y = model.targets(r_all)
+            y = model.targets(r_all).to(x.device)
             # (m * B, 4, S, S) robot-major -> (B, 4m, S, S) with robot j on channels [4j, 4j + 4)
             x = x.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
             y = y.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
@@ -207,13 +207,14 @@ def _optimizer_step(
 
     Each tensor is viewed as ``(m, -1)`` (robot-major), so per-robot quantities (Adam's bias
     corrections from each robot's own step count) broadcast as an ``(m, 1)`` column."""
+    device = next(iter(params.values())).device
     if cfg.optimizer == "adam":
         b1, b2 = ADAM_BETAS
-        t = torch.as_tensor(steps[:m], dtype=torch.float32).view(m, 1)
+        t = torch.as_tensor(steps[:m], dtype=torch.float32, device=device).view(m, 1)
         step_size = lr / (1 - b1**t)
         bias2_sqrt = torch.sqrt(1 - b2**t)
     else:
-        first = torch.as_tensor(steps[:m] == 1).view(m, 1)
+        first = torch.as_tensor(steps[:m] == 1, device=device).view(m, 1)
     for (key, p), grad in zip(params.items(), grads):
         n_rows = rows[key] * m
         w = _robot_rows(p.data[:n_rows], m)

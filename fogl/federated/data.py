@@ -36,6 +36,10 @@ class GraspData:
     def __len__(self) -> int:
         return len(self.inputs)
 
+    def to(self, device: torch.device | str) -> GraspData:
+        """The same data with its inputs on ``device`` (the rectangles stay NumPy arrays)."""
+        return GraspData(self.inputs.to(device), self.rectangles, self.rows)
+
     def subset(self, idx: Sequence[int]) -> GraspData:
         idx = np.asarray(idx, dtype=np.int64)
         return GraspData(self.inputs[torch.from_numpy(idx)], self.rectangles[idx], self.rows[idx])

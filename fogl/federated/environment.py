@@ -31,6 +31,7 @@ class Environment:
     test: GraspData
     seed: int
     server_eval: GraspData | None = None
+    device: torch.device = torch.device("cpu")  # where the model, the data and the states live
 
 
 @dataclass(frozen=True)
@@ -78,17 +79,20 @@ def build_environment(
     distill_cfg: DistillConfig | None = None,
     aux_copies: int = 1,
     heldout: PreparedDataset | None = None,
+    device: str = "cpu",
 ) -> Environment:
     """Robots from ``partition`` (see :func:`fogl.data.partition.make_partition`), a server holding
     the scenario's auxiliary set (``none``: no data; ``cornell``: the ``others`` images;
     ``jacquard``: the Jacquard-layout set; either augmented ``aux_copies`` times, while
     ``server_eval`` keeps the set's own images once), and the test set: the
-    partition's test split, and every ``heldout`` image (new views of the Cornell objects)."""
+    partition's test split, and every ``heldout`` image (new views of the Cornell objects); the
+    model and every image on ``device``, once."""
     if scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {scenario!r}; known: {SCENARIOS}")
     if scenario == "jacquard" and jacquard is None:
         raise ValueError("scenario 'jacquard' needs the prepared Jacquard set")
-    everything = GraspData.from_prepared(cornell)
+    device = torch.device(device)
+    everything = GraspData.from_prepared(cornell).to(device)
     robots = [
         Robot(
             r["robot"],
@@ -105,13 +109,13 @@ def build_environment(
         aux = augmented_copies(
             everything.subset(partition["auxiliary"]), aux_copies, train_cfg.augment, seed
         )
-        server_eval = GraspData.from_prepared(cornell, partition["auxiliary"])
+        server_eval = GraspData.from_prepared(cornell, partition["auxiliary"]).to(device)
     elif scenario == "jacquard":
-        server_eval = GraspData.from_prepared(jacquard)
+        server_eval = GraspData.from_prepared(jacquard).to(device)
         aux = augmented_copies(server_eval, aux_copies, train_cfg.augment, seed)
-    model = build_model(model_cfg)
+    model = build_model(model_cfg).to(device)
     server = Server(model, aux, distill_cfg, seed)
     test = everything.subset(partition["test"])
     if heldout is not None and len(heldout):
-        test = GraspData.concat([test, GraspData.from_prepared(heldout)])
-    return Environment(model, robots, server, test, seed, server_eval)
+        test = GraspData.concat([test, GraspData.from_prepared(heldout).to(device)])
+    return Environment(model, robots, server, test, seed, server_eval, device)

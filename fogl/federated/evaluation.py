@@ -45,7 +45,7 @@ def many_outputs(
     n = len(states)
     stacks = model.__dict__.setdefault("_eval_stacks", {})  # n -> stacked network, built once
     if n not in stacks:
-        stacks[n] = model.stacked(n).eval()
+        stacks[n] = model.stacked(n).to(inputs.device).eval()
     stack = stacks[n]
     packed = {k: torch.cat([s[k] for s in states]) for k, v in states[0].items() if v.dim() > 0}
     outs = []
@@ -74,8 +74,8 @@ def ensemble_outputs(
 
 
 def correct_from_outputs(model: GraspModel, outputs: torch.Tensor, data: GraspData) -> np.ndarray:
-    """Per-image correctness of the decoded top-1 grasps."""
-    return correct_flags(grasps_to_rectangles(model.decode(outputs)), data.rectangles)
+    """Per-image correctness of the decoded top-1 grasps (decoded on the CPU)."""
+    return correct_flags(grasps_to_rectangles(model.decode(outputs.cpu())), data.rectangles)
 
 
 def accuracy(model: GraspModel, state: State | None, data: GraspData) -> float:

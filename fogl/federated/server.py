@@ -100,7 +100,7 @@ class Server:
             loss = self.model.distillation_loss(out, teacher[rows])
             if labelled:
                 loss = loss + cfg.gt_weight * self.model.loss(
-                    out, self.model.targets(self.aux.rectangles[idx], rng)
+                    out, self.model.targets(self.aux.rectangles[idx], rng).to(out.device)
                 )
             opt.zero_grad(set_to_none=True)
             loss.backward()

@@ -139,7 +139,7 @@ def local_train(
             )
             with forward_precision(cfg):
                 outputs = model(x)
-            loss = model.loss(outputs.float(), model.targets(rects, rng))
+            loss = model.loss(outputs.float(), model.targets(rects, rng).to(x.device))
             loss_sum += float(loss.detach())
             if anchor is not None:
                 loss = loss + 0.5 * prox_mu * sum(
