@@ -145,7 +145,7 @@ def train_cohort(
             y = y.view(m, b, 4, size, size).transpose(0, 1).reshape(b, 4 * m, size, size)
             sub = {k: v[: rows[k] * m] for k, v in params.items()}
             sub.update({k: v[: rows[k] * m] for k, v in buffers.items()})
-            with forward_precision(cfg):
+            with forward_precision(cfg, x.device.type):
                 out = functional_call(_stack(model, m), sub, (x,)).float()
             per_robot = (
                 F.smooth_l1_loss(out, y, reduction="none")

@@ -21,9 +21,9 @@ from .messages import State
 
 OPTIMIZERS = ("sgd", "adam")
 # Arithmetic of the local-training forward pass (robots, Oracle, lone robots, pretraining).
-# "bfloat16": CPU autocast - convolutions and matrix products in bfloat16; weights, gradients,
-# loss and optimiser stay float32. It pays on CPUs with AMX / AVX512-BF16 (reports/precision.md);
-# evaluation and the server's distillation always run in float32.
+# "bfloat16": autocast (CPU or CUDA) - convolutions and matrix products in bfloat16; weights,
+# gradients, loss and optimiser stay float32. It pays on GPUs and on CPUs with AMX / AVX512-BF16
+# (reports/precision.md); evaluation and the server's distillation always run in float32.
 PRECISIONS = ("float32", "bfloat16")
 
 
@@ -51,11 +51,11 @@ class TrainResult:
     mean_loss: float
 
 
-def forward_precision(cfg: TrainConfig):
-    """The context a training forward pass runs in (``cfg.precision``); take the loss of its
-    output ``.float()``."""
+def forward_precision(cfg: TrainConfig, device_type: str = "cpu"):
+    """The context a training forward pass on ``device_type`` runs in (``cfg.precision``); take
+    the loss of its output ``.float()``."""
     if cfg.precision == "bfloat16":
-        return torch.autocast("cpu", dtype=torch.bfloat16)
+        return torch.autocast(device_type, dtype=torch.bfloat16)
     if cfg.precision == "float32":
         return contextlib.nullcontext()
     raise ValueError(f"unknown precision {cfg.precision!r}; known: {PRECISIONS}")
@@ -137,7 +137,7 @@ def local_train(
             x, rects = augment_batch(
                 data.inputs[torch.from_numpy(idx)], data.rectangles[idx], cfg.augment, rng
             )
-            with forward_precision(cfg):
+            with forward_precision(cfg, x.device.type):
                 outputs = model(x)
             loss = model.loss(outputs.float(), model.targets(rects, rng).to(x.device))
             loss_sum += float(loss.detach())
