@@ -34,3 +34,34 @@ def deterministic_cuda() -> None:
     os.environ.setdefault("CUBLAS_WORKSPACE_CONFIG", ":4096:8")
     torch.use_deterministic_algorithms(True)
     torch.backends.cudnn.benchmark = False
+
+
+MAX_CPU_WORKERS = 8  # each worker holds the prepared data and a cell: ~1.5 GB at the default
+
+
+def gpu_ids() -> list[str]:
+    """The GPUs this process may use, as CUDA_VISIBLE_DEVICES names them (none on a CPU
+    machine). Counted without starting CUDA, so spawned workers can still pick theirs."""
+    visible = os.environ.get("CUDA_VISIBLE_DEVICES")
+    if visible is not None:
+        return [g for g in visible.split(",") if g.strip() and g.strip() != "-1"]
+    return [str(k) for k in range(torch.cuda.device_count())]
+
+
+def pool_workers(value, key: str = "compute.workers") -> int:
+    """``compute.workers``: a count, or ``auto``: one worker per GPU on a GPU machine, else one
+    per CPU core this process may use (at most MAX_CPU_WORKERS)."""
+    if value == "auto":
+        gpus = gpu_ids()
+        return len(gpus) if gpus else max(1, min(len(os.sched_getaffinity(0)), MAX_CPU_WORKERS))
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ConfigError(f"{key} = {value!r}: expected a positive integer or 'auto'")
+    return value
+
+
+def own_gpu(worker: int) -> None:
+    """In pool worker ``worker``, before any CUDA work: see only its GPU (round robin), which
+    it then addresses as cuda:0."""
+    gpus = gpu_ids()
+    if gpus:
+        os.environ["CUDA_VISIBLE_DEVICES"] = gpus[worker % len(gpus)]

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 
 from fogl.cli import run
+from fogl.compute import pool_workers
 from fogl.config import Params
 from fogl.errors import ConfigError
 from fogl.experiments.cache import CellCache
@@ -29,7 +30,9 @@ def read_params(p: Params) -> dict:
     tracking = p.section("tracking")
     return {
         "settings": Settings.from_params(p),
-        "workers": p.section("compute").get("workers", int, low=1),
+        "workers": pool_workers(
+            p.section("compute").get("workers", object), f"{p.source}: compute.workers"
+        ),
         "mlflow": tracking.get("mlflow", bool),
         "max_model_mb": tracking.get("max_model_mb", float, low=0.0),
     }

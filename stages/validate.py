@@ -13,6 +13,7 @@ import os
 from pathlib import Path
 
 from fogl.cli import run
+from fogl.compute import pool_workers
 from fogl.config import (
     DataConfig,
     GenerateConfig,
@@ -37,7 +38,7 @@ def read_params(p: Params) -> DataConfig:
     PartitionConfig.from_params(p)
     non_iid_ratio(p)
     focus_settings(p)  # the focus cell (r, algorithm, ...) and every simulation section
-    p.section("compute").get("workers", int, low=1)
+    pool_workers(p.section("compute").get("workers", object), f"{p.source}: compute.workers")
     tracking = p.section("tracking")
     tracking.get("mlflow", bool)
     tracking.get("max_model_mb", float, low=0.0)

@@ -1,6 +1,8 @@
 """The compute device: its param, and a cell's tensors all on it (the CPU here; the same run on a
 GPU is tests/test_cuda.py's)."""
 
+import os
+
 import pytest
 import torch
 
@@ -33,3 +35,18 @@ def test_a_cells_model_data_and_start_state_share_its_device():
     tensors = [env.test.inputs, env.server_eval.inputs, *run.start.values()]
     tensors += [r.train_data.inputs for r in env.robots] + list(env.model.parameters())
     assert {t.device for t in tensors} == {env.device}
+
+
+def test_auto_workers_one_per_gpu_else_per_core(monkeypatch):
+    from fogl.compute import MAX_CPU_WORKERS, gpu_ids, own_gpu, pool_workers
+
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "3,5")
+    assert gpu_ids() == ["3", "5"] and pool_workers("auto") == 2
+    own_gpu(3)  # the fourth worker: round robin onto the second GPU
+    assert gpu_ids() == ["5"]
+    monkeypatch.setenv("CUDA_VISIBLE_DEVICES", "")
+    assert pool_workers("auto") == min(len(os.sched_getaffinity(0)), MAX_CPU_WORKERS)
+    assert pool_workers(3) == 3
+    for bad in (0, True, "two"):
+        with pytest.raises(ConfigError, match="compute.workers"):
+            pool_workers(bad)

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from fogl.compute import pool_workers
 from fogl.config import Params
 from fogl.experiments import CellSpec
 from fogl.experiments.pool import PoolJob, run_cells
@@ -60,7 +61,9 @@ CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.
 
 
 def main() -> None:
-    workers = Params.load(ROOT / "params.yaml").section("compute").get("workers", int, low=1)
+    workers = pool_workers(
+        Params.load(ROOT / "params.yaml").section("compute").get("workers", object)
+    )
     rows = []
     for name, overrides in SETTINGS.items():
         job = PoolJob(

@@ -16,6 +16,7 @@ import torch
 from tqdm import tqdm
 
 from ..cli import die_with_parent
+from ..compute import own_gpu
 from .cache import CellCache
 from .run import Datasets, run_cell
 from .settings import Settings
@@ -48,11 +49,12 @@ def _init(job: PoolJob) -> None:
     _WORKER["data"] = Datasets.load(job.cornell_dir, job.jacquard_dir, job.heldout_dir)
 
 
-def _worker_loop(conn, initializer, initargs) -> None:
+def _worker_loop(conn, initializer, initargs, index: int) -> None:
     # Ctrl-C reaches the whole process group: the parent stops the pool; a worker whose parent
     # is killed outright gets SIGTERM from the kernel.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     die_with_parent()
+    own_gpu(index)  # on a GPU machine each worker owns one GPU
     failed = None
     try:
         if initializer is not None:
@@ -89,10 +91,10 @@ class WorkerPool:
     def __init__(self, workers: int, initializer=None, initargs=()):
         ctx = mp.get_context("spawn")
         self._conns, self._procs = [], []
-        for _ in range(workers):
+        for index in range(workers):
             parent, child = ctx.Pipe()
             proc = ctx.Process(
-                target=_worker_loop, args=(child, initializer, initargs), daemon=True
+                target=_worker_loop, args=(child, initializer, initargs, index), daemon=True
             )
             proc.start()
             child.close()
