@@ -8,6 +8,9 @@ operations instead of many tiny ones. Robots are ordered by batches per epoch; a
 still-active robots form a prefix of the stack, so finished robots simply drop off the end.
 
 The results equal the per-robot loop up to floating-point rounding (tests/federated/test_cohort.py).
+Where the whole stack does not fit in the device's memory, :func:`train_in_chunks` trains it a few
+robots at a time, with the same updates up to the same rounding.
+
 It applies to GR-ConvNet without dropout and robots holding at least one batch of images;
 :func:`can_train_together` says when, and :func:`train_robots` falls back to the loop otherwise.
 """
@@ -58,8 +61,42 @@ def train_robots(
     starts = [start] * len(robots) if isinstance(start, dict) else list(start)
     cfg = robots[0].cfg
     if cohort and can_train_together(model, robots, cfg):
-        return train_cohort(model, robots, starts, round_idx, prox_mu)
+        return train_in_chunks(model, robots, starts, round_idx, prox_mu)
     return [robot.train(model, s, round_idx, prox_mu) for robot, s in zip(robots, starts)]
+
+
+def train_in_chunks(
+    model: GRConvNet,
+    robots: Sequence[Robot],
+    starts: Sequence[State],
+    round_idx: int,
+    prox_mu: float,
+    chunk: int | None = None,
+) -> list[LocalUpdate]:
+    """The cohort in stacks of at most ``chunk`` robots, in robot order.
+
+    A robot's update depends only on its own start, data and seeded draws, never on which robots
+    share its stack, so chunking leaves every update unchanged, up to the rounding of convolution
+    kernels picked for another number of groups (as when the stack shrinks). Without ``chunk``
+    the stack starts whole; when the device runs out of memory it halves and the round restarts
+    (each robot's generator is recreated from its seed, so nothing is consumed twice), and the
+    size that fit is kept for the model's later rounds: the cohort sizes itself to the free
+    memory."""
+    size = chunk or getattr(model, "_cohort_chunk", len(robots))
+    while True:
+        try:
+            updates: list[LocalUpdate] = []
+            for i in range(0, len(robots), size):
+                part = slice(i, i + size)
+                updates += train_cohort(model, robots[part], starts[part], round_idx, prox_mu)
+            return updates
+        except torch.cuda.OutOfMemoryError:
+            if chunk or size == 1:
+                raise
+            size = math.ceil(size / 2)
+            model._cohort_chunk = size
+            _stack_cache(model).clear()  # the stacks that did not fit
+            torch.cuda.empty_cache()
 
 
 def _stack_cache(model: GRConvNet) -> dict[int, GRConvNet]:

@@ -3,8 +3,9 @@
 import pytest
 import torch
 
+from fogl.federated import cohort as cohort_module
 from fogl.federated.algorithms import make_strategy
-from fogl.federated.cohort import can_train_together, train_cohort
+from fogl.federated.cohort import can_train_together, train_cohort, train_in_chunks
 from fogl.federated.environment import Schedule
 from fogl.federated.loop import run_rounds
 
@@ -108,3 +109,39 @@ def test_unknown_precision_is_refused():
     env, _ = tiny_env()
     with pytest.raises(ValueError, match="precision"):
         forward_precision(replace(env.robots[0].cfg, precision="float16"))
+
+
+@pytest.mark.parametrize("chunk", [1, 3])
+def test_chunked_cohort_matches_the_whole_cohort(chunk):
+    """Stacks of a few robots (as a GPU short of memory trains them) give the same updates."""
+    env, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=2, r=1.0)
+    whole = train_cohort(env.model, env.robots, s0, 3, 0.1)
+    parts = train_in_chunks(env.model, env.robots, [s0] * len(env.robots), 3, 0.1, chunk=chunk)
+    for a, b in zip(whole, parts):
+        assert (a.robot, a.n_steps, a.normalizer) == (b.robot, b.n_steps, b.normalizer)
+        assert a.mean_loss == pytest.approx(b.mean_loss, rel=1e-6)
+        compare(a.state, b.state, atol=1e-5)
+
+
+def test_cohort_halves_its_stack_when_memory_runs_out(monkeypatch):
+    env, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=1, r=1.0)
+    whole = train_cohort(env.model, env.robots, s0, 2, 0.0)
+    sizes = []
+
+    def small_device(model, robots, *args):  # a device that holds two robots' stacks at most
+        sizes.append(len(robots))
+        if len(robots) > 2:
+            raise torch.cuda.OutOfMemoryError("CUDA out of memory (simulated)")
+        return train_cohort(model, robots, *args)
+
+    monkeypatch.setattr(cohort_module, "train_cohort", small_device)
+    starts = [s0] * len(env.robots)
+    parts = train_in_chunks(env.model, env.robots, starts, 2, 0.0)
+    assert sizes == [4, 2, 2]  # the whole stack fails, then two halves fit
+    for a, b in zip(whole, parts):
+        compare(a.state, b.state, atol=1e-5)
+    sizes.clear()
+    train_in_chunks(env.model, env.robots, starts, 2, 0.0)
+    assert sizes == [2, 2]  # later rounds start at the size that fit
+    with pytest.raises(torch.cuda.OutOfMemoryError):  # a size the caller fixed is not changed
+        train_in_chunks(env.model, env.robots, starts, 2, 0.0, chunk=3)
