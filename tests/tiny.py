@@ -89,6 +89,7 @@ def tiny_env(
     seed=0,
     distill_steps=2,
     precision="float32",
+    dropout=0.0,
 ):
     """(environment, start model) of a tiny run, built like every run (build_run)."""
     settings = tiny_settings(
@@ -99,6 +100,7 @@ def tiny_env(
             "train.precision": precision,
             "regressors.local_epochs": epochs,
             "distill.steps": distill_steps,
+            "model.dropout": dropout,
         }
     )
     prepared = tiny_prepared()

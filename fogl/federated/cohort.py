@@ -11,7 +11,9 @@ The results equal the per-robot loop up to floating-point rounding (tests/federa
 Where the whole stack does not fit in the device's memory, :func:`train_in_chunks` trains it a few
 robots at a time, with the same updates up to the same rounding.
 
-It applies to GR-ConvNet without dropout and robots holding at least one batch of images;
+Dropout draws each robot's masks from its own generator, seeded as the loop seeds torch's, so on
+the CPU the masks are the loop's. It applies to GR-ConvNet and robots holding at least one batch
+of images;
 :func:`can_train_together` says when, and :func:`train_robots` falls back to the loop otherwise.
 """
 
@@ -40,7 +42,6 @@ def can_train_together(model, robots: Sequence[Robot], cfg: TrainConfig) -> bool
     return (
         isinstance(model, GRConvNet)
         and model.groups == 1
-        and model.dropout_p == 0
         and len(robots) > 1
         and all(len(r.train_data) >= cfg.batch_size for r in robots)
     )
@@ -122,8 +123,9 @@ def train_cohort(
     cfg: TrainConfig = robots[0].cfg
     b = cfg.batch_size
     rngs = [r.rng(round_idx) for r in robots]
-    for rng in rngs:
-        rng.integers(2**62)  # local_train's torch seed draw: keeps every robot's stream identical
+    device = next(model.parameters()).device
+    # local_train seeds torch's generator (its dropout masks) with each robot's first draw
+    generators = [torch.Generator(device).manual_seed(int(rng.integers(2**62))) for rng in rngs]
     per_epoch = [math.ceil(len(r.train_data) / b) for r in robots]
     order = sorted(range(len(robots)), key=lambda k: (-per_epoch[k], k))  # active robots = a prefix
     n = len(robots)
@@ -183,7 +185,8 @@ def train_cohort(
             sub = {k: v[: rows[k] * m] for k, v in params.items()}
             sub.update({k: v[: rows[k] * m] for k, v in buffers.items()})
             with forward_precision(cfg, x.device.type):
-                out = functional_call(_stack(model, m), sub, (x,)).float()
+                drop = _robot_dropout(model.dropout_p, [generators[k] for k in active])
+                out = functional_call(_stack(model, m), sub, (x, drop)).float()
             per_robot = (
                 F.smooth_l1_loss(out, y, reduction="none")
                 .view(b, m, 4, size, size)
@@ -219,6 +222,26 @@ def train_cohort(
             float(loss_sums[pos] / steps[pos]),
         )
     return updates
+
+
+def _robot_dropout(p: float, generators: Sequence[torch.Generator]):
+    """Dropout on stacked features, robot ``j``'s mask drawn from ``generators[j]`` exactly as
+    ``F.dropout`` draws it on the robot's own (channels-last) features; None without dropout."""
+    if p == 0:
+        return None
+
+    def apply(x: torch.Tensor) -> torch.Tensor:  # (B, C m, H, W), robot j on [jC, (j + 1)C)
+        b, cm, h, w = x.shape
+        shape = (b, cm // len(generators), h, w)
+        masks = [
+            torch.empty(
+                shape, dtype=x.dtype, device=x.device, memory_format=torch.channels_last
+            ).bernoulli_(1 - p, generator=g)
+            for g in generators
+        ]
+        return x * torch.cat(masks, dim=1) * (1 / (1 - p))
+
+    return apply
 
 
 def _stacked(tensors: Sequence[torch.Tensor]) -> torch.Tensor:

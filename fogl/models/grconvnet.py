@@ -88,7 +88,9 @@ class GRConvNet(GraspModel):
             groups=n,
         ).to(memory_format=torch.channels_last)
 
-    def forward(self, x):
+    def forward(self, x, dropout=None):
+        """``dropout``: a function applied in place of the model's own dropout (the stacked
+        cohort passes one that draws each robot's mask from that robot's generator)."""
         x = x.contiguous(memory_format=torch.channels_last)
         x = F.relu(self.bn1(self.conv1(x)))
         x = F.relu(self.bn2(self.conv2(x)))
@@ -97,7 +99,7 @@ class GRConvNet(GraspModel):
         x = F.relu(self.bn4(self.conv4(x)))
         x = F.relu(self.bn5(self.conv5(x)))
         x = self.conv6(x)
-        return self.heads(self.dropout(x))
+        return self.heads(self.dropout(x) if dropout is None or not self.training else dropout(x))
 
     @property
     def width_scale(self) -> float:

@@ -55,6 +55,18 @@ def test_cohort_matches_the_loop(optimizer, momentum, mu):
             )
 
 
+def test_cohort_with_dropout_draws_the_loops_masks():
+    """Each robot's dropout masks come from its own generator, seeded as the loop seeds torch's:
+    the same masks (dropout at 0.3 moves the loss by ~20 %, so other masks would show)."""
+    env, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=2, r=1.0, dropout=0.3)
+    assert can_train_together(env.model, env.robots, env.robots[0].cfg)
+    loop = [r.train(env.model, s0, 3, 0.0) for r in env.robots]
+    fast = train_cohort(env.model, env.robots, s0, 3, 0.0)
+    for a, b in zip(loop, fast):
+        assert a.mean_loss == pytest.approx(b.mean_loss, rel=1e-6)
+        compare(a.state, b.state, atol=1e-5)
+
+
 def test_rounds_agree_with_and_without_the_cohort():
     env, s0 = tiny_env(epochs=1)
     a = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=False)
