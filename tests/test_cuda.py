@@ -1,12 +1,14 @@
-"""On a CUDA GPU only: a cell on the GPU agrees with the same cell on the CPU, and two GPU runs
-of it are identical. Skipped, with that reason, where this process sees no CUDA device."""
+"""On a CUDA GPU only: a cell on the GPU agrees with the same cell on the CPU, two GPU runs of it
+are identical, and the cohort trained in chunks equals the whole cohort. Skipped, with that reason,
+where this process sees no CUDA device."""
 
 import pytest
 import torch
 
 from fogl.experiments import CellSpec, Datasets, build_run
+from fogl.federated.cohort import train_in_chunks
 
-from .tiny import tiny_prepared, tiny_settings
+from .tiny import tiny_env, tiny_prepared, tiny_settings
 
 pytestmark = pytest.mark.skipif(not torch.cuda.is_available(), reason="no CUDA device here")
 
@@ -32,3 +34,15 @@ def test_two_cuda_runs_are_identical():
     assert a.accuracy == b.accuracy and a.history == b.history
     for sa, sb in zip(a.states, b.states):
         assert all(torch.equal(sa[k], sb[k]) for k in sa)
+
+
+def test_the_chunked_cohort_equals_the_whole_cohort_on_cuda():
+    env, s0 = tiny_env(optimizer="sgd", momentum=0.9, epochs=2, dropout=0.1, device="cuda")
+    starts = [s0] * len(env.robots)
+    whole = train_in_chunks(env.model, env.robots, starts, 3, 0.1, chunk=len(env.robots))
+    parts = train_in_chunks(env.model, env.robots, starts, 3, 0.1, chunk=1)
+    for a, b in zip(whole, parts):
+        assert a.n_steps == b.n_steps
+        for k, v in a.state.items():
+            assert v.device.type == "cuda"
+            assert torch.allclose(v.float(), b.state[k].float(), atol=1e-4), k

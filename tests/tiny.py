@@ -90,6 +90,7 @@ def tiny_env(
     distill_steps=2,
     precision="float32",
     dropout=0.0,
+    device="cpu",
 ):
     """(environment, start model) of a tiny run, built like every run (build_run)."""
     settings = tiny_settings(
@@ -101,6 +102,7 @@ def tiny_env(
             "regressors.local_epochs": epochs,
             "distill.steps": distill_steps,
             "model.dropout": dropout,
+            "compute.device": device,
         }
     )
     prepared = tiny_prepared()
