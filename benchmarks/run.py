@@ -224,7 +224,7 @@ def bare_loop_throughput(
     model = env.model
     model.load_state_dict(initial_state(settings.model, settings.seed))
     model.train()
-    targets = model.targets(data.rectangles)
+    targets = model.targets(data.rectangles).to(data.inputs.device)
     opt = make_optimizer(model.parameters(), settings.train.optimizer, settings.train.lr)
     b, n, t0, done = settings.train.batch_size, len(data), time.perf_counter(), 0
     while time.perf_counter() - t0 < seconds:
@@ -236,6 +236,8 @@ def bare_loop_throughput(
             loss.backward()
             opt.step()
             done += b
+    if data.inputs.is_cuda:
+        torch.cuda.synchronize()
     return done / (time.perf_counter() - t0)
 
 
@@ -244,10 +246,12 @@ def our_throughput(settings, env, cohort: bool) -> float:
     round of all robots, with or without the stacked cohort."""
     from fogl.federated.cohort import train_robots
 
-    s0 = initial_state(settings.model, settings.seed)
+    s0 = {k: v.to(env.device) for k, v in initial_state(settings.model, settings.seed).items()}
     images = sum(len(r.train_data) for r in env.robots) * settings.train.epochs
     t0 = time.perf_counter()
     train_robots(env.model, env.robots, s0, 0, 0.0, cohort=cohort)
+    if env.device.type == "cuda":
+        torch.cuda.synchronize()
     return images / (time.perf_counter() - t0)
 
 
