@@ -35,12 +35,12 @@ from fogl.experiments.settings import Settings
 from fogl.federated.algorithms import make_strategy
 from fogl.federated.data import GraspData
 from fogl.federated.environment import Schedule, initial_state
+from fogl.federated.fleet import evaluate_on_robots
 from fogl.federated.loop import run_rounds
 from fogl.federated.messages import EvaluationRequest
 from fogl.federated.robot import Robot
 from fogl.federated.training import forward_precision, make_optimizer
 from fogl.grasp import correct_flags, grasps_to_rectangles
-from fogl.method.fogl import evaluate_on_robots
 from fogl.reporting.figures import save_figure
 from fogl.reporting.measurement import machine
 

@@ -215,7 +215,9 @@ def log_cell(
         }
         params.update(settings_params(settings))
         metrics = []
-        for h in result.history:
+        # robots that did not answer (a deployment's dead or slow machines); never in simulation
+        missing = [len(h.get("extra", {}).get("missing", [])) for h in result.history]
+        for h, n_missing in zip(result.history, missing):
             step = h["round"] + 1
             metrics += [
                 ("test_accuracy", h["accuracy"], step),
@@ -223,6 +225,8 @@ def log_cell(
                 ("bytes_down", h["bytes_down"], step),
                 ("bytes_up", h["bytes_up"], step),
             ]
+            if any(missing):
+                metrics.append(("missing_robots", n_missing, step))
         summary = result.summary() | {"seconds": round(result.seconds, 1)}
         for key in (
             "accuracy",

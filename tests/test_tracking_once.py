@@ -7,6 +7,7 @@ import pytest
 
 from fogl import tracking
 from fogl.errors import Terminated
+from fogl.experiments import CellResult
 
 from .test_cell_cache import SPECS, _result
 from .tiny import tiny_settings
@@ -62,3 +63,20 @@ def test_a_stage_in_a_temporary_workspace_logs_into_the_repositorys_store(tmp_pa
     with sqlite3.connect(root / "mlflow.db") as db:
         assert db.execute("select status from runs").fetchall() == [("FINISHED",)]
     assert not (workspace / "mlflow.db").exists()
+
+
+def test_robots_that_did_not_answer_are_logged_per_round(tmp_path, monkeypatch):
+    from mlflow.tracking import MlflowClient
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", f"sqlite:///{tmp_path / 'mlflow.db'}")
+    tracking.init_store(root=tmp_path)
+    rounds = [{"round": t, "accuracy": 50.0, "bytes_down": 1, "bytes_up": 2, "mean_loss": 0.1}
+              for t in range(3)]  # fmt: skip
+    rounds[1]["extra"] = {"missing": [4, 7]}
+    result = CellResult.from_history(SPECS[0], 50.0, rounds, seconds=1.0)
+    run_id = tracking.log_cell(result, tiny_settings(), "deploy")
+    history = MlflowClient().get_metric_history(run_id, "missing_robots")
+    assert sorted((m.step, m.value) for m in history) == [(1, 0.0), (2, 2.0), (3, 0.0)]
+    plain = tracking.log_cell(_result(SPECS[1]), tiny_settings(), "cells@table2")
+    assert MlflowClient().get_metric_history(plain, "missing_robots") == []

@@ -3,7 +3,7 @@ and the round schedule, built from prepared data and a partition."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -12,6 +12,7 @@ from ..data.augment import AugmentConfig, augment_batch
 from ..data.prepared import PreparedDataset
 from ..models import GraspModel, ModelConfig, build_model
 from .data import GraspData
+from .fleet import Fleet, LocalFleet
 from .robot import Robot
 from .server import DistillConfig, Server
 from .training import TrainConfig
@@ -32,6 +33,7 @@ class Environment:
     seed: int
     server_eval: GraspData | None = None
     device: torch.device = torch.device("cpu")  # where the model, the data and the states live
+    fleet: Fleet = field(default_factory=LocalFleet)  # how the server reaches the robots
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from .algorithms import Strategy
-from .cohort import train_robots
 from .environment import Environment, Schedule
 from .evaluation import accuracy
 from .messages import LocalUpdate, State, state_bytes
@@ -61,29 +60,37 @@ def federated_round(
     states: Sequence[State],
     round_idx: int,
     hooks: Sequence[RoundHook] = (),
-    cohort: bool = True,
 ) -> tuple[list[State], float, int, int, dict]:
     """One communication round of one or more independent federations (FOGL's Step-2 clusters
     run side by side; everywhere else there is one group).
 
-    Every robot trains its group's global model locally (E epochs, all robots in one cohort), the
+    Every robot trains its group's global model locally (E epochs, through ``env.fleet``), the
     hooks see each group's updates, and the strategy aggregates them into the group's next model.
+    The round goes on with the updates that arrived: a robot that did not answer is left out of
+    its group's aggregation (its ids are the extras' ``missing``), and a group none of whose
+    robots answered keeps its model.
 
     Returns:
-        the groups' new models, the robots' mean local loss, bytes sent down and up, and the
-        hooks' per-round extras.
+        the groups' new models, the mean local loss of the robots that answered, bytes sent down
+        and up, and the per-round extras.
     """
     robots = [r for g in groups for r in g]
     starts = [s for g, s in zip(groups, states) for _ in g]
-    updates = train_robots(env.model, robots, starts, round_idx, strategy.prox_mu, cohort)
-    mean_loss = sum(u.mean_loss for u in updates) / len(updates)
-    new_states, down, up, extra, offset = [], 0, 0, {}, 0
+    updates = env.fleet.train(env.model, robots, starts, round_idx, strategy.prox_mu)
+    arrived = {u.robot: u for u in updates}
+    mean_loss = sum(u.mean_loss for u in updates) / len(updates) if updates else float("nan")
+    new_states, down, up, extra = [], 0, 0, {}
+    missing = [r.id for r in robots if r.id not in arrived]
+    if missing:
+        extra["missing"] = missing
     for group, state in zip(groups, states):
-        mine = updates[offset : offset + len(group)]
-        offset += len(group)
+        mine = [arrived[r.id] for r in group if r.id in arrived]
+        down += state_bytes(state) * len(group)
+        if not mine:
+            new_states.append(state)
+            continue
         for hook in hooks:
             mine = hook.before_aggregate(round_idx, state, mine)
-        down += state_bytes(state) * len(group)
         up += sum(state_bytes(u.state) for u in mine)
         for hook in hooks:
             d, u = hook.communication()
@@ -100,21 +107,18 @@ def run_rounds(
     schedule: Schedule,
     hooks: Sequence[RoundHook] = (),
     progress=None,
-    cohort: bool = True,
 ) -> FederationResult:
     """Run ``schedule.rounds`` communication rounds of ``strategy`` over ``env.robots``.
 
     Each round is :func:`federated_round`; the global model's test accuracy is recorded where
     ``schedule`` says. A hook that reports ``finished`` ends the run early (FOGL's Step 1).
-    ``cohort`` lets the simulator train all robots in one stacked network (same results, see
-    :mod:`fogl.federated.cohort`).
     """
     state = start_state
     history: list[RoundRecord] = []
     steps = range(schedule.rounds)
     for t in progress(steps) if progress else steps:
         (state,), mean_loss, down, up, extra = federated_round(
-            strategy, env, [env.robots], [state], t, hooks, cohort
+            strategy, env, [env.robots], [state], t, hooks
         )
         stopping = any(h.finished for h in hooks)
         acc = accuracy(env.model, state, env.test) if schedule.evaluates(t, stopping) else None

@@ -33,6 +33,16 @@ class Robot:
         self.cfg = cfg
         self.seed = seed
 
+    @property
+    def n_train(self) -> int:
+        """Training images (what the server learns from every local update's count)."""
+        return len(self.train_data)
+
+    @property
+    def n_validation(self) -> int:
+        """Validation images (each cross-evaluation accuracy is a share of these)."""
+        return len(self.validation)
+
     def rng(self, round_idx: int) -> np.random.Generator:
         return np.random.default_rng(
             np.random.SeedSequence([self.seed, _STREAM_ROBOT, self.id, round_idx])

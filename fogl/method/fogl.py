@@ -29,19 +29,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..federated.algorithms import Strategy
-from ..federated.data import GraspData
 from ..federated.environment import Environment, Schedule
 from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, many_outputs
 from ..federated.loop import RoundHook, RoundRecord, federated_round, run_rounds
-from ..federated.messages import (
-    EvaluationReport,
-    EvaluationRequest,
-    LocalUpdate,
-    State,
-    state_bytes,
-)
+from ..federated.messages import EvaluationRequest, LocalUpdate, State, state_bytes
 from ..federated.robot import Robot
-from ..models import GraspModel
 from .clustering import canonical_labels, choose_bandwidth, mean_shift_labels
 from .elimination import eliminate
 
@@ -83,33 +75,7 @@ class Step1Round:
     tokens: list = field(default_factory=list)  # the opaque tokens, in the order sent
     bandwidth: float = 0.0  # the mean-shift bandwidth this round's clustering used (points)
     slots: list = field(default_factory=list)  # cluster of each robot's slot (slot_labels)
-
-
-def evaluate_on_robots(
-    model: GraspModel, robots: Sequence[Robot], request: EvaluationRequest, batched: bool = True
-) -> list[EvaluationReport]:
-    """Every robot's report on the request's models.
-
-    Each robot scores a model on ``request.views`` exact views of each of its validation images
-    (:mod:`fogl.data.views`). ``batched=False`` asks each robot in turn (the protocol as a
-    deployment runs it). ``batched`` is the simulator's shortcut with the same result: one
-    forward pass per model over all robots' viewed validation images, then each robot's accuracy
-    from its own images only.
-    """
-    if not batched:
-        return [robot.evaluate(model, request) for robot in robots]
-    k = request.views
-    pooled = GraspData.concat([r.validation.views(k) for r in robots])
-    bounds = np.cumsum([0] + [k * len(r.validation) for r in robots])
-    reports = [EvaluationReport(r.id) for r in robots]
-    tokens = list(request.models)
-    for token, outputs in zip(
-        tokens, many_outputs(model, [request.models[t] for t in tokens], pooled.inputs)
-    ):
-        ok = correct_from_outputs(model, outputs, pooled)
-        for n, report in enumerate(reports):
-            report.accuracy[token] = 100.0 * float(ok[bounds[n] : bounds[n + 1]].mean())
-    return reports
+    absent: list = field(default_factory=list)  # robots whose update or report did not arrive
 
 
 class StabilityRule:
@@ -156,7 +122,7 @@ def slot_labels(labels: Sequence[int], eliminated: dict[int, int]) -> tuple[int,
 class CrossEvaluation(RoundHook):
     """FOGL's Step 1, as a hook of the shared round loop."""
 
-    def __init__(self, cfg: FoglConfig, env: Environment, batched: bool = True):
+    def __init__(self, cfg: FoglConfig, env: Environment):
         aux_eval = env.server_eval
         if cfg.light and aux_eval is None:
             raise ValueError("FOGL-l needs an auxiliary set on the server")
@@ -167,12 +133,12 @@ class CrossEvaluation(RoundHook):
             env.server.seed,
         )
         self.aux_eval = aux_eval
-        self.batched = batched
+        self.fleet = env.fleet
         self.rounds: list[Step1Round] = []
         self.stability = StabilityRule(cfg.gamma, cfg.step1_max_rounds)
-        self.validation_of = {r.id: r.validation for r in self.robots}
+        self.validation_of = {r.id: r.n_validation for r in self.robots}
         self._finished = False
-        self._comm = (0, 0)
+        self._comm, self._round = (0, 0), -1
         self._last: tuple = ()  # the last round's (robots, M, auxiliary profile)
         if aux_eval is not None:
             seq = np.random.SeedSequence([self.seed, _STREAM_CHUNKS])
@@ -187,8 +153,10 @@ class CrossEvaluation(RoundHook):
     # -- robots' side of the exchange, through plain messages ---------------------------------
     def cross_evaluate(
         self, round_idx: int, updates: Sequence[LocalUpdate]
-    ) -> tuple[np.ndarray, list[str]]:
-        """``M`` for this round's local models; each robot sees only tokens, in a fresh order."""
+    ) -> tuple[np.ndarray, list[str], list[int]]:
+        """``M`` for this round's local models, the tokens, and the positions (in ``updates``) of
+        the robots whose report arrived (their rows and columns of ``M`` are the filled ones).
+        Each robot that sent an update sees only tokens, in a fresh order."""
         rng = np.random.default_rng(np.random.SeedSequence([self.seed, _STREAM_TOKENS, round_idx]))
         order = rng.permutation(len(updates))
         tokens = [rng.bytes(8).hex() for _ in order]
@@ -197,13 +165,16 @@ class CrossEvaluation(RoundHook):
             {token: updates[k].state for token, k in zip(tokens, order)}, self.cfg.views
         )
         index = {u.robot: n for n, u in enumerate(updates)}
+        asked = [r for r in self.robots if r.id in index]
         m = np.zeros((len(updates), len(updates)))
-        for report in evaluate_on_robots(self.model, self.robots, request, self.batched):
+        reported = set()
+        for report in self.fleet.evaluate(self.model, asked, request):
+            reported.add(index[report.robot])
             for token, acc in report.accuracy.items():
                 m[index[owner[token]], index[report.robot]] = acc
         n = len(updates)
         self._comm = (n * n * state_bytes(updates[0].state), n * n * ACCURACY_BYTES)
-        return m, tokens
+        return m, tokens, sorted(reported)
 
     def aux_profile(self, updates: Sequence[LocalUpdate]) -> tuple[np.ndarray, np.ndarray]:
         """Per-chunk auxiliary accuracy (N, chunks) and overall auxiliary accuracy (N,), percent."""
@@ -227,7 +198,7 @@ class CrossEvaluation(RoundHook):
         parts, sizes = [], []
         if m is not None:
             parts.append(m[keep])
-            sizes += [len(self.validation_of[r]) for r in robots]  # column j: robot j's set
+            sizes += [self.validation_of[r] for r in robots]  # column j: robot j's set
         if profile is not None:
             parts.append(profile[keep])
             sizes += [len(c) for c in self.chunks]
@@ -238,11 +209,24 @@ class CrossEvaluation(RoundHook):
         labels[keep] = mean_shift_labels(x, bw)
         return labels, bw
 
+    def over_all(self, robots: Sequence[int], values: Sequence[int]) -> list[int]:
+        """``values`` of ``robots`` as one value per robot of the federation, -1 for the others
+        (absent this round)."""
+        at = dict(zip(robots, values))
+        return [at.get(r.id, -1) for r in self.robots]
+
     def before_aggregate(self, round_idx, global_state, updates):
         cfg = self.cfg
-        self._comm = (0, 0)
+        self._comm, self._round = (0, 0), round_idx
+        m, tokens = None, []
+        if not cfg.light:
+            m, tokens, reported = self.cross_evaluate(round_idx, updates)
+            if not reported:  # no robot could score: this round is the base algorithm's alone
+                return list(updates)
+            if len(reported) < len(updates):  # no report: absent from M and from this round
+                updates = [updates[k] for k in reported]
+                m = m[np.ix_(reported, reported)]
         n = len(updates)
-        m, tokens = (None, []) if cfg.light else self.cross_evaluate(round_idx, updates)
         eliminated: dict[int, int] = {} if m is None else eliminate(m, cfg.beta)
         profile = None
         if self.aux_eval is not None:
@@ -253,8 +237,9 @@ class CrossEvaluation(RoundHook):
         robots = [u.robot for u in updates]
         keep = [k for k in range(n) if k not in eliminated]
         labels, bw = self.cluster(robots, m, profile, keep)
-        labels = list(canonical_labels(labels))
-        slots = slot_labels(labels, eliminated)
+        present = canonical_labels(labels)  # over this round's robots, as eliminated is
+        labels = self.over_all(robots, present)
+        slots = self.over_all(robots, slot_labels(present, eliminated))
         self._finished = self.stability.observe(slots)
         self._last = (robots, m, profile)
         self.rounds.append(
@@ -266,7 +251,8 @@ class CrossEvaluation(RoundHook):
                 labels,
                 tokens,
                 round(bw, 6),
-                list(slots),
+                slots,
+                [r.id for r in self.robots if r.id not in robots],
             )
         )
         # slot j aggregates its replacement's model; auxiliary-only eliminations sit this round out
@@ -284,7 +270,9 @@ class CrossEvaluation(RoundHook):
         return self._comm
 
     def round_extra(self):
-        last = self.rounds[-1]
+        last = self.rounds[-1] if self.rounds else None
+        if last is None or last.round != self._round:  # this round left no Step-1 record
+            return {}
         return {
             "clusters": len({k for k in last.labels if k >= 0}),
             "eliminated": len(last.eliminated),
@@ -295,15 +283,19 @@ class CrossEvaluation(RoundHook):
         """The clustering Step 2 uses, and whether the stopping rule (not the cap) ended Step 1.
 
         When the rule fired, the last round's lists (as the paper hands them over). When the cap
-        ended Step 1, the robots eliminated in most Step-1 rounds leave, and the others are
-        clustered on the last round's cross-evaluation."""
+        ended Step 1, the robots eliminated (or absent) in most Step-1 rounds leave, and the
+        others are clustered on the last round's cross-evaluation. A robot absent from the last
+        round has no cluster: it sits Step 2 out, as an eliminated robot does."""
+        if not self.rounds:  # no round had reports: nothing to cluster on, all stay together
+            return [0] * len(self.robots), False
         if self.stability.fired:
             return self.rounds[-1].labels, True
         robots, m, profile = self._last
         out_count = np.sum([np.asarray(r.labels) < 0 for r in self.rounds], axis=0)
-        keep = [k for k in range(len(robots)) if 2 * out_count[k] <= len(self.rounds)]
+        position = {r.id: k for k, r in enumerate(self.robots)}
+        keep = [k for k, r in enumerate(robots) if 2 * out_count[position[r]] <= len(self.rounds)]
         labels, _ = self.cluster(robots, m, profile, keep)
-        return list(canonical_labels(labels)), False
+        return self.over_all(robots, canonical_labels(labels)), False
 
     @property
     def finished(self) -> bool:
@@ -381,8 +373,7 @@ def run_step2(
     clusters, _ = step2_clusters(env.robots, step1.labels)
     states = [step1.state for _ in clusters]
     weights = [
-        float(sum(len(r.train_data) for r in c)) if cfg.ensemble == "size" else 1.0
-        for c in clusters
+        float(sum(r.n_train for r in c)) if cfg.ensemble == "size" else 1.0 for c in clusters
     ]
     steps = range(len(step1.history), schedule.rounds)
     history = []

@@ -1,5 +1,7 @@
 """The stacked cohort trainer equals the per-robot loop (up to float rounding)."""
 
+from dataclasses import replace
+
 import pytest
 import torch
 
@@ -7,6 +9,7 @@ from fogl.federated import cohort as cohort_module
 from fogl.federated.algorithms import make_strategy
 from fogl.federated.cohort import can_train_together, train_cohort, train_in_chunks
 from fogl.federated.environment import Schedule
+from fogl.federated.fleet import LocalFleet
 from fogl.federated.loop import run_rounds
 
 from ..tiny import tiny_env
@@ -69,8 +72,10 @@ def test_cohort_with_dropout_draws_the_loops_masks():
 
 def test_rounds_agree_with_and_without_the_cohort():
     env, s0 = tiny_env(epochs=1)
-    a = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=False)
-    b = run_rounds(make_strategy("fednova"), env, s0, Schedule(2), cohort=True)
+    a = run_rounds(
+        make_strategy("fednova"), replace(env, fleet=LocalFleet(cohort=False)), s0, Schedule(2)
+    )
+    b = run_rounds(make_strategy("fednova"), env, s0, Schedule(2))
     compare(a.state, b.state, atol=1e-4)
     assert [h.mean_loss for h in a.history] == pytest.approx(
         [h.mean_loss for h in b.history], rel=1e-4

@@ -86,8 +86,8 @@ def test_clusters_and_eliminations_partition_the_robots():
 
 @pytest.mark.parametrize("views", [1, 3, 8])
 def test_batched_cross_evaluation_equals_asking_each_robot(views):
+    from fogl.federated.fleet import evaluate_on_robots
     from fogl.federated.messages import EvaluationRequest
-    from fogl.method.fogl import evaluate_on_robots
 
     env, s0 = tiny_env()
     updates = [r.train(env.model, s0, 0) for r in env.robots]
