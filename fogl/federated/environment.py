@@ -106,18 +106,33 @@ def build_environment(
         )
         for r in partition["robots"]
     ]
-    aux = server_eval = None
+    server_eval = None
     if scenario == "cornell":
-        aux = augmented_copies(
-            everything.subset(partition["auxiliary"]), aux_copies, train_cfg.augment, seed
-        )
-        server_eval = GraspData.from_prepared(cornell, partition["auxiliary"]).to(device)
+        server_eval = everything.subset(partition["auxiliary"])
     elif scenario == "jacquard":
         server_eval = GraspData.from_prepared(jacquard).to(device)
-        aux = augmented_copies(server_eval, aux_copies, train_cfg.augment, seed)
-    model = build_model(model_cfg).to(device)
-    server = Server(model, aux, distill_cfg, seed)
+    model, server = build_server(
+        model_cfg, train_cfg, seed, server_eval, distill_cfg, aux_copies, device
+    )
     test = everything.subset(partition["test"])
     if heldout is not None and len(heldout):
         test = GraspData.concat([test, GraspData.from_prepared(heldout).to(device)])
     return Environment(model, robots, server, test, seed, server_eval, device)
+
+
+def build_server(
+    model_cfg: ModelConfig,
+    train_cfg: TrainConfig,
+    seed: int,
+    server_eval: GraspData | None,
+    distill_cfg: DistillConfig | None,
+    aux_copies: int,
+    device: torch.device,
+) -> tuple[GraspModel, Server]:
+    """The workspace model on ``device`` and the server, holding ``server_eval`` augmented
+    ``aux_copies`` times (no data: None). A deployment's server builds the same."""
+    aux = None
+    if server_eval is not None:
+        aux = augmented_copies(server_eval, aux_copies, train_cfg.augment, seed)
+    model = build_model(model_cfg).to(device)
+    return model, Server(model, aux, distill_cfg, seed)
