@@ -20,19 +20,10 @@ repro: install
 test: install
 	$(PY) -m pytest -q
 
-# Benchmarks. Flower's simulation engine lives in its own environment: its pins
-# clash with MLflow's, and the Flower cell needs only the training code (no DVC, no MLflow).
-VENV_FLOWER ?= .venv-flower
-FLOWER_DEPS := $(shell grep -E '^(torch|torchvision|numpy)==' constraints.txt) scikit-learn opencv-python-headless pandas pyyaml tqdm matplotlib 'flwr[simulation]>=1.21'
-
-$(VENV_FLOWER)/.installed: pyproject.toml
-	$(PYTHON) -m venv $(VENV_FLOWER)
-	$(VENV_FLOWER)/bin/pip install --quiet $(FLOWER_DEPS)
-	$(VENV_FLOWER)/bin/pip install --quiet --no-deps -e .
-	touch $@
-
+# Benchmarks. The comparison with Flower's simulation engine needs its Ray extra.
 .PHONY: benchmarks
-benchmarks: install $(VENV_FLOWER)/.installed
-	$(PY) benchmarks/run.py --flower-python $(VENV_FLOWER)/bin/python
+benchmarks: install
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test,simulation]'
+	$(PY) benchmarks/run.py
 	$(PY) benchmarks/profile_cells.py
 	$(PY) benchmarks/roofline.py

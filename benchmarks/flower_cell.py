@@ -2,9 +2,9 @@
 
 The ClientApp runs *our* robot-side code (`Robot.train`, same data, model, seeds and rounds) and the
 ServerApp runs Flower's own FedAvg strategy, so the comparison measures the engines, not the
-maths. Run on its own (a separate environment with the `flower` extra installed):
+maths. Run on its own (with the `simulation` extra installed: `pip install -e '.[simulation]'`):
 
-    .venv-flower/bin/python benchmarks/flower_cell.py --out reports/benchmark_flower.json
+    python benchmarks/flower_cell.py --out reports/benchmark_flower.json
 """
 
 from __future__ import annotations

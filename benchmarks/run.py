@@ -191,14 +191,16 @@ def ours_fedavg(settings, env) -> tuple[float, float]:
 # ----------------------------------------------------------------------------- 2. Flower
 
 
-def flower_fedavg(python: str | None, r: float) -> dict | None:
-    """The same FedAvg cell on Flower's simulation engine (benchmarks/flower_cell.py), run by
-    ``python``: an environment with the ``flower`` extra (Flower pins versions that clash with
-    MLflow's, so it lives apart). None when no such interpreter is given or found."""
+def flower_fedavg(r: float) -> dict | None:
+    """The same FedAvg cell on Flower's simulation engine (benchmarks/flower_cell.py), in a
+    subprocess of this environment; None without Flower's Ray extra (``.[simulation]``)."""
+    import importlib.util
     import subprocess
+    import sys
 
-    if not python or not Path(python).exists():
+    if importlib.util.find_spec("ray") is None:
         return None
+    python = sys.executable
     out = ROOT / "reports" / "benchmark_flower.json"
     subprocess.run(
         [python, str(ROOT / "benchmarks" / "flower_cell.py"), "--r", str(r), "--out", str(out)],
@@ -334,11 +336,6 @@ def main() -> None:
     )
     ap.add_argument("--quick", action="store_true", help="2 rounds instead of the default")
     ap.add_argument("--r", type=float, default=1.0)
-    ap.add_argument(
-        "--flower-python",
-        default=str(ROOT / ".venv-flower" / "bin" / "python"),
-        help="interpreter with flwr[simulation]",
-    )
     args = ap.parse_args()
     rounds = 2 if args.quick else None
     settings, cornell, partition, env = setup(args.r, rounds)
@@ -354,7 +351,7 @@ def main() -> None:
     print("1/4 the naive loop ...", flush=True)
     results["naive_s"], results["naive_acc"] = naive_fedavg(settings, cornell, partition, raw)
     print("2/4 Flower ...", flush=True)
-    results["flower"] = None if args.quick else flower_fedavg(args.flower_python, args.r)
+    results["flower"] = None if args.quick else flower_fedavg(args.r)
     print("3/4 overhead ...", flush=True)
     results["bare_img_s"] = bare_loop_throughput(settings, env)
     results["precision"] = settings.train.precision
@@ -400,8 +397,8 @@ def write_report(res: dict) -> None:
     ]
     if res["flower"] is None:
         lines += [
-            "No Flower environment was given (see docs/performance.md: `.venv-flower`); "
-            "no measurement.",
+            "Flower's simulation engine is not installed (`pip install -e '.[simulation]'`, "
+            "as `make benchmarks` does); no measurement.",
             "",
         ]
     else:
