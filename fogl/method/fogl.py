@@ -93,6 +93,7 @@ class StabilityRule:
             )
         self.gamma, self.max_rounds = gamma, max_rounds
         self.seen: list[tuple] = []
+        self.skipped = 0  # rounds without a result (no robot reported: a deployment's faults)
         self.fired = False  # the rule (not the cap) ended Step 1
 
     def observe(self, labels) -> bool:
@@ -100,7 +101,12 @@ class StabilityRule:
         labels = tuple(labels)
         self.seen.append(labels)
         self.fired = self.seen.count(labels) > self.gamma
-        return self.fired or len(self.seen) >= self.max_rounds
+        return self.fired or len(self.seen) + self.skipped >= self.max_rounds
+
+    def skip(self) -> bool:
+        """A round without a result: it counts towards the cap, not towards the rule."""
+        self.skipped += 1
+        return len(self.seen) + self.skipped >= self.max_rounds
 
 
 def slot_labels(labels: Sequence[int], eliminated: dict[int, int]) -> tuple[int, ...]:
@@ -222,6 +228,7 @@ class CrossEvaluation(RoundHook):
         if not cfg.light:
             m, tokens, reported = self.cross_evaluate(round_idx, updates)
             if not reported:  # no robot could score: this round is the base algorithm's alone
+                self._finished = self.stability.skip()
                 return list(updates)
             if len(reported) < len(updates):  # no report: absent from M and from this round
                 updates = [updates[k] for k in reported]

@@ -105,3 +105,12 @@ def test_a_round_without_any_report_is_the_base_algorithms():
     res = run_fogl(make_strategy("fedavg"), NEUTRAL, flaky(env, no_report=silent), s0, Schedule(4))
     assert [r.round for r in res.step1][0] == 1  # round 0 left no Step-1 record
     assert len(res.history) == 4
+
+
+def test_rounds_without_reports_count_towards_the_cap():
+    env, s0 = tiny_env()
+    cfg = fogl_config(beta=1e9, bandwidth=1e9, gamma=3, step1_max_rounds=3)
+    silent = {0: {0, 1, 2, 3}, 1: {0, 1, 2, 3}}
+    res = run_fogl(make_strategy("fedavg"), cfg, flaky(env, no_report=silent), s0, Schedule(5))
+    assert res.step1_rounds == 3 and [r.round for r in res.step1] == [2]  # Step 2 keeps two
+    assert not res.step1_by_rule and len(res.history) == 5
