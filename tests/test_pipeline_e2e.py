@@ -27,8 +27,8 @@ TINY_PIPELINE = {
     "partition": {"n_robots": 3},
     "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
     "train": {"rounds": 2, "local_epochs": 1},
-    # batch 16 as by default: half the steps
-    "regressors": {"rounds": 2, "local_epochs": 1, "step1_max_rounds": 1},
+    # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here)
+    "regressors": {"rounds": 2, "local_epochs": 1, "step1_max_rounds": 1, "batch_size": 64},
     "distill": {"steps": 1},
     "server": {"aux_copies": 2},
     "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
