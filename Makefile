@@ -5,11 +5,11 @@ PYTHON ?= python3
 PY := $(VENV)/bin/python
 export PATH := $(abspath $(VENV))/bin:$(PATH)
 
-.PHONY: install repro test
+.PHONY: install repro test test-deploy
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet -c constraints.txt -e '.[test]'
+	$(PY) -m pip install --quiet --no-compile -c constraints.txt -e '.[test]'
 	touch $@
 
 install: $(VENV)/.installed
@@ -17,8 +17,13 @@ install: $(VENV)/.installed
 repro: install
 	dvc repro
 
+# The deployment tests (about 8 min: Flower starts a process per message) run on their own;
+# with them CI would take longer than its 30 minutes.
 test: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -m "not deploy" --durations=15
+
+test-deploy: install
+	$(PY) -m pytest -q -m deploy
 
 # Benchmarks. The comparison with Flower's simulation engine needs its Ray extra.
 .PHONY: benchmarks

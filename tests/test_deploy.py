@@ -23,7 +23,7 @@ from fogl.federated.fleet import LocalFleet
 
 from .tiny import PARAMS, TINY, tiny_prepared
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.deploy]
 
 # tiny FOGL runs (the tiny world's models score 0 %, so M holds zeros: the eliminations and
 # clusters it leads to are pinned in tests/method, by the same code the server runs here)
