@@ -121,7 +121,7 @@ def test_a_supernode_killed_mid_run_is_left_out_and_rejoins(federation):
         "killed",
         kill_then_restart,
         params=str(root / "longer.yaml"),
-        **{"round-timeout": 60.0},
+        **{"round-timeout": 30.0},
     )
     missing = [h["extra"].get("missing", []) for h in deployed["history"]]
     step1 = deployed["fogl"]["step1_rounds"]

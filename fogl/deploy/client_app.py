@@ -3,8 +3,8 @@ data folder (``data=...``, :mod:`fogl.deploy.folders`). It trains and scores wit
 :class:`fogl.federated.robot.Robot` the simulator uses, and no image leaves it: replies carry
 models, counts and accuracies only.
 
-Every request carries the run's params (:func:`fogl.deploy.codec.run_config`), so the robot
-builds the model and training settings the server asks for.
+Every request carries the run's model and training settings (:func:`fogl.deploy.codec.run_config`),
+so the robot trains exactly what the server runs. It computes on its own GPU where it has one.
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ import torch
 from flwr.app import ConfigRecord, Context, Message, MetricRecord, RecordDict
 from flwr.clientapp import ClientApp
 
+from ..compute import resolve_device
 from ..models import build_model
 from . import codec
 from .folders import load_robot
@@ -23,8 +24,9 @@ app = ClientApp()
 def _robot(msg: Message, context: Context):
     settings = codec.run_settings(msg.content["config"])
     torch.set_num_threads(settings.torch_threads)
-    robot = load_robot(context.node_config["data"], settings.train, settings.seed, settings.device)
-    return robot, build_model(settings.model).to(settings.device)
+    device = resolve_device("auto")
+    robot = load_robot(context.node_config["data"], settings.train, settings.seed, device)
+    return robot, build_model(settings.model).to(device)
 
 
 @app.query()

@@ -6,30 +6,50 @@ accuracies as a ``MetricRecord``; what a robot needs to know about the run as a 
 
 from __future__ import annotations
 
+import json
+from dataclasses import asdict, dataclass
+
 import torch
-import yaml
 from flwr.app import ArrayRecord, ConfigRecord, MetricRecord, RecordDict
 
-from ..config import Params
-from ..experiments.settings import Settings
+from ..data.augment import AugmentConfig
 from ..federated.messages import EvaluationReport, EvaluationRequest, LocalUpdate, State
+from ..federated.training import TrainConfig
+from ..models import ModelConfig
 
 QUERY, TRAIN, EVALUATE = "query", "train", "evaluate"  # the message types a robot answers
 
 
-def run_config(params: Params, seed: int, backbone: str) -> dict:
-    """What every request tells a robot about the run: the server's params (as YAML), the seed
-    and the backbone, from which the robot builds the same settings as the server."""
-    return {"params": yaml.safe_dump(params.data), "seed": seed, "backbone": backbone}
+@dataclass(frozen=True)
+class RobotSettings:
+    """What a robot needs to know about the run: the model, its local training, the seed (its
+    batches and augmentation draws derive from it) and its torch threads."""
+
+    model: ModelConfig
+    train: TrainConfig
+    seed: int
+    torch_threads: int
 
 
-def run_settings(config) -> Settings:
-    """The settings a robot trains with, from a request's ``config`` (:func:`run_config`)."""
-    params = Params(yaml.safe_load(config["params"]), source="the server's params")
-    return (
-        Settings.from_params(params)
-        .with_seed(int(config["seed"]))
-        .for_backbone(str(config["backbone"]))
+def run_config(settings) -> dict:
+    """What every request tells a robot (from the server's :class:`Settings`), as plain values:
+    the robot builds exactly the model and training the server runs."""
+    return {
+        "model": json.dumps(asdict(settings.model)),
+        "train": json.dumps(asdict(settings.train)),
+        "seed": settings.seed,
+        "torch_threads": settings.torch_threads,
+    }
+
+
+def run_settings(config) -> RobotSettings:
+    """A request's ``config`` (:func:`run_config`) back as settings."""
+    train = json.loads(config["train"])
+    return RobotSettings(
+        ModelConfig(**json.loads(config["model"])),
+        TrainConfig(**{**train, "augment": AugmentConfig(**train["augment"])}),
+        int(config["seed"]),
+        int(config["torch_threads"]),
     )
 
 

@@ -52,7 +52,7 @@ class FlowerFleet:
 
     def __init__(self, grid: Grid, run: dict, timeout: float, device="cpu"):
         self.grid, self.run, self.timeout, self.device = grid, run, timeout, device
-        self.known: dict[int, RemoteRobot | None] = {}  # node id -> its robot (None: no reply)
+        self.known: dict[int, RemoteRobot] = {}  # node id -> the robot it said it is
         self.node_of: dict[int, int] = {}  # robot id -> its newest node id
 
     def _send(self, contents: dict[int, RecordDict], kind: str, group: str) -> list[Message]:
@@ -73,13 +73,12 @@ class FlowerFleet:
         return [r for r in replies if not r.has_error()]
 
     def refresh(self) -> None:
-        """Ask the nodes not seen before who they are."""
+        """Ask the nodes that have not said who they are (new, restarted under a new id, or
+        silent until now)."""
         new = [n for n in self.grid.get_node_ids() if n not in self.known]
         if not new:
             return
         ask = RecordDict({"config": ConfigRecord(self.run)})
-        for n in new:
-            self.known[n] = None
         for reply in self._send({n: ask for n in new}, codec.QUERY, "query"):
             m = reply.content["metrics"]
             robot = RemoteRobot(
@@ -96,7 +95,7 @@ class FlowerFleet:
         end = time.monotonic() + timeout
         while True:
             self.refresh()
-            robots = {r.id: r for r in self.known.values() if r is not None}
+            robots = {r.id: r for r in self.known.values()}
             if len(robots) >= n or time.monotonic() > end:
                 return [robots[k] for k in sorted(robots)]
             time.sleep(1.0)
@@ -109,21 +108,13 @@ class FlowerFleet:
             if r.id in self.node_of
         }
         replies = self._send(contents, codec.TRAIN, str(round_idx))
-        updates = {
-            u.robot: u for u in (codec.reply_update(r.content, self.device) for r in replies)
-        }
-        return [updates[r.id] for r in robots if r.id in updates]
+        return in_robot_order(robots, [codec.reply_update(r.content, self.device) for r in replies])
 
     def evaluate(self, model, robots, request):
         content = codec.evaluation_request(request, self.run)
         nodes = {self.node_of[r.id]: content for r in robots if r.id in self.node_of}
-        reports = {
-            rep.robot: rep
-            for rep in (
-                codec.reply_report(r.content) for r in self._send(nodes, codec.EVALUATE, "")
-            )
-        }
-        return [reports[r.id] for r in robots if r.id in reports]
+        replies = self._send(nodes, codec.EVALUATE, "")
+        return in_robot_order(robots, [codec.reply_report(r.content) for r in replies])
 
 
 def in_robot_order(robots, replies) -> list:
@@ -179,7 +170,7 @@ def main(grid: Grid, context: Context) -> None:
         raise ValueError(f"method {spec.method!r} pools the robots' data: simulation only")
     params = Params.load(str(cfg["params"]))
     settings = Settings.from_params(params).with_seed(spec.seed).for_backbone(spec.backbone)
-    run = codec.run_config(params, spec.seed, spec.backbone)
+    run = codec.run_config(settings)
     fleet = FlowerFleet(grid, run, float(cfg["round-timeout"]), settings.device)
     robots = fleet.wait_for(int(cfg["robots"]), float(cfg["join-timeout"]))
     print(f"deploy: {len(robots)} robots: {[r.id for r in robots]}", flush=True)
