@@ -17,10 +17,10 @@ install: $(VENV)/.installed
 repro: install
 	dvc repro
 
-# The deployment tests (about 8 min: Flower starts a process per message) run on their own;
-# with them CI would take longer than its 30 minutes.
+# Every test, on every core: tests sharing a built repository or a federation stay in one
+# worker (--dist loadgroup), and the long ones start first (tests/conftest.py).
 test: install
-	$(PY) -m pytest -q -m "not deploy" --durations=15
+	$(PY) -m pytest -q -n auto --dist loadgroup --no-loadscope-reorder --durations=15
 
 test-deploy: install
 	$(PY) -m pytest -q -m deploy

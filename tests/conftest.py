@@ -3,6 +3,8 @@ from pathlib import Path
 
 import pytest
 
+from .e2e import DEPLOY_GROUP, TINY_PIPELINE_GROUP
+
 ROOT = Path(__file__).resolve().parents[1]
 # Folder of the real Cornell / Jacquard sample files; a relative value is taken from the
 # repository root, so the default is ``../shared/fixtures`` beside the checkout.
@@ -35,3 +37,31 @@ def fixtures() -> Path:
             pytest.fail(f"{message} ({REQUIRE_VARIABLE}=1 requires them)", pytrace=False)
         pytest.skip(message)
     return path
+
+
+@pytest.fixture(scope="session")
+def tiny_pipeline_repo(tmp_path_factory) -> Path:
+    """The repository after a whole tiny ``dvc repro`` (:data:`tests.e2e.TINY_PIPELINE`), built
+    once; a test that changes it works on :func:`tests.e2e.copy_built_repo` of it."""
+    from .e2e import built_tiny_pipeline
+
+    return built_tiny_pipeline(tmp_path_factory.mktemp("tiny-pipeline") / "repo")
+
+
+# Work units (pytest-xdist groups) that take minutes, longest first; the two workers of
+# `make test` start on the first two, and each takes one more unit before it runs its first.
+LONG_GROUPS = (TINY_PIPELINE_GROUP, DEPLOY_GROUP)
+
+
+def pytest_collection_modifyitems(items):
+    """The long work units first, then the other slow tests, then the rest (each in its own
+    order), so that no long unit starts late and leaves one worker running it alone."""
+
+    def rank(item) -> int:
+        group = item.get_closest_marker("xdist_group")
+        name = None if group is None else group.kwargs.get("name", group.args[0])
+        if name in LONG_GROUPS:
+            return LONG_GROUPS.index(name)
+        return len(LONG_GROUPS) + (item.get_closest_marker("slow") is None)
+
+    items.sort(key=rank)  # stable

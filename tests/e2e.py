@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import shutil
+import sqlite3
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +12,33 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# The tiny pipeline: every stage and every table cell of the sweep, in a few minutes on a laptop.
+TINY_PIPELINE = {
+    # one seed for the sweep (the tables over several seeds: tests/test_tables_stage.py); the
+    # focus path runs two in tests/test_pipeline_e2e.py
+    "seeds": [0],
+    "generate": {
+        "jacquard_objects": 3,
+        "jacquard_scenes_per_object": 1,
+        "heldout_views_per_object": 1,
+    },
+    "prepare": {"size_px": 16},
+    "partition": {"n_robots": 3},
+    "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
+    "train": {"rounds": 2, "local_epochs": 1},
+    # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here);
+    # two rounds, the fewest FOGL runs in (Step 1, then Step 2)
+    "regressors": {"rounds": 2, "local_epochs": 1, "step1_max_rounds": 1, "batch_size": 64},
+    "distill": {"steps": 1},
+    "server": {"aux_copies": 2},
+    "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
+    "pretrain": {"epochs": 1},
+}
+# Tests that share the built tiny pipeline (the session fixture ``tiny_pipeline_repo``) run in
+# one pytest-xdist worker, which builds it once: `make test` distributes with --dist loadgroup.
+TINY_PIPELINE_GROUP = "tiny_pipeline"
+DEPLOY_GROUP = "deploy"  # the loopback federation of tests/test_deploy.py (a module fixture)
 
 
 def repo_files() -> list[str]:
@@ -52,6 +80,30 @@ def make_repo_copy(dest: Path, params_override: dict | None = None) -> Path:
         ],
     ):
         subprocess.run(cmd, cwd=dest, check=True, env=env, capture_output=True)
+    return dest
+
+
+def built_tiny_pipeline(dest: Path) -> Path:
+    """A copy of the repository with the tiny pipeline's params, after a whole ``dvc repro``
+    (stale reports of the checkout removed first, so the run writes every one of them)."""
+    repo = make_repo_copy(dest, TINY_PIPELINE)
+    shutil.rmtree(repo / "reports" / "tables", ignore_errors=True)
+    (repo / "reports" / "metrics.json").unlink(missing_ok=True)
+    run(["dvc", "repro"], repo, timeout=1500)
+    return repo
+
+
+def copy_built_repo(src: Path, dest: Path) -> Path:
+    """A copy of a repository DVC ran in (workspace, git, DVC cache, MLflow store), which tests
+    may change without touching ``src``. The store's artifact locations are absolute paths, so
+    they are moved to the copy's own ``mlartifacts``."""
+    shutil.copytree(src, dest, symlinks=True)
+    store = dest / "mlflow.db"
+    if store.exists():
+        old, new = ((r / "mlartifacts").resolve().as_uri() for r in (src, dest))
+        with sqlite3.connect(store) as db:
+            for table, column in (("experiments", "artifact_location"), ("runs", "artifact_uri")):
+                db.execute(f"update {table} set {column} = replace({column}, ?, ?)", (old, new))
     return dest
 
 

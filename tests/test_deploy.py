@@ -21,9 +21,10 @@ from fogl.experiments.run import Run, partition_for
 from fogl.experiments.settings import Settings
 from fogl.federated.fleet import LocalFleet
 
+from .e2e import DEPLOY_GROUP
 from .tiny import PARAMS, TINY, tiny_prepared
 
-pytestmark = [pytest.mark.slow, pytest.mark.deploy]
+pytestmark = [pytest.mark.slow, pytest.mark.deploy, pytest.mark.xdist_group(DEPLOY_GROUP)]
 
 # tiny FOGL runs (the tiny world's models score 0 %, so M holds zeros: the eliminations and
 # clusters it leads to are pinned in tests/method, by the same code the server runs here)
@@ -121,7 +122,9 @@ def test_a_supernode_killed_mid_run_is_left_out_and_rejoins(federation):
         "killed",
         kill_then_restart,
         params=str(root / "longer.yaml"),
-        **{"round-timeout": 30.0},
+        # the killed robot's rounds wait this long; the others reply well within it, also on a
+        # machine busy with other tests (a SuperNode starts a process per message)
+        **{"round-timeout": 60.0},
     )
     missing = [h["extra"].get("missing", []) for h in deployed["history"]]
     step1 = deployed["fogl"]["step1_rounds"]

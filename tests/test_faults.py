@@ -14,10 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from .e2e import make_repo_copy, run, stage_env
-from .test_pipeline_e2e import TINY_PIPELINE
+from .e2e import TINY_PIPELINE_GROUP, copy_built_repo, run, stage_env
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group(TINY_PIPELINE_GROUP)]
 
 
 def _digest(*paths: Path) -> dict[str, str]:
@@ -50,15 +49,11 @@ def _processes_in(repo: Path) -> list[int]:
     return pids
 
 
-# one seed: the faults are about stopping, resuming and bad input, not about the statistics
-FAULTS_PIPELINE = {**TINY_PIPELINE, "seeds": [0]}
-
-
 @pytest.fixture(scope="module")
-def repo(tmp_path_factory):
-    repo = make_repo_copy(tmp_path_factory.mktemp("faults") / "repo", FAULTS_PIPELINE)
-    run(["dvc", "repro", "cells@table2", "partition", "data_report"], repo, timeout=1500)
-    return repo
+def repo(tiny_pipeline_repo, tmp_path_factory):
+    """The tiny pipeline after its `dvc repro` (one seed: the faults are about stopping,
+    resuming and bad input, not about the statistics)."""
+    return copy_built_repo(tiny_pipeline_repo, tmp_path_factory.mktemp("faults") / "repo")
 
 
 def test_killed_table_stage_resumes_with_the_same_bytes(repo):

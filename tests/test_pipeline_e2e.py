@@ -3,44 +3,19 @@ MLflow store read back through a real `mlflow server` on 127.0.0.1 (REST API).""
 
 import csv
 import json
-import subprocess
 
 import pytest
 
 from fogl.experiments.paper import TABLES
 from fogl.tracking import rest, served_store
 
-from .e2e import make_repo_copy, run, stage_env
+from .e2e import TINY_PIPELINE_GROUP, copy_built_repo, run, stage_env
 
-pytestmark = pytest.mark.slow
-
-TINY_PIPELINE = {
-    # one seed for the sweep (the tables over several seeds: tests/test_tables_stage.py); the
-    # focus path runs two below
-    "seeds": [0],
-    "generate": {
-        "jacquard_objects": 3,
-        "jacquard_scenes_per_object": 1,
-        "heldout_views_per_object": 1,
-    },
-    "prepare": {"size_px": 16},
-    "partition": {"n_robots": 3},
-    "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
-    "train": {"rounds": 2, "local_epochs": 1},
-    # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here)
-    "regressors": {"rounds": 2, "local_epochs": 1, "step1_max_rounds": 1, "batch_size": 64},
-    "distill": {"steps": 1},
-    "server": {"aux_copies": 2},
-    "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
-    "pretrain": {"epochs": 1},
-}
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group(TINY_PIPELINE_GROUP)]
 
 
-def test_tiny_pipeline_end_to_end(tmp_path):
-    repo = make_repo_copy(tmp_path / "repo", TINY_PIPELINE)
-    for stale in ("reports/tables", "reports/metrics.json"):
-        subprocess.run(["rm", "-rf", str(repo / stale)], check=True)
-    run(["dvc", "repro"], repo, timeout=1500)
+def test_tiny_pipeline_end_to_end(tiny_pipeline_repo, tmp_path):
+    repo = copy_built_repo(tiny_pipeline_repo, tmp_path / "repo")  # `dvc repro` ran there
 
     # the five tables, in the paper's layout (long CSV: mean, ci95, n_seeds)
     for table in TABLES:
