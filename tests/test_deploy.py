@@ -4,9 +4,7 @@ robot-by-robot run of the same cell on the same shards; a SuperNode killed mid-r
 run to finish without it; a SuperNode whose key is not registered is refused. Every process is
 stopped by the tests themselves."""
 
-import json
 import subprocess
-import time
 from dataclasses import replace
 
 import pytest
@@ -67,20 +65,9 @@ def deployed_run(fed, root, name, on_line=None, **config):
         "mlflow": False,
         **config,
     }
-    proc = fed.run(config, RUN_SECONDS)
-    lines, end = [], time.monotonic() + RUN_SECONDS
-    try:
-        for line in proc.stdout:
-            lines.append(line)
-            if on_line:
-                on_line(line)
-            if (root / name / "result.json").exists() or time.monotonic() > end:
-                break
-    finally:
-        proc.kill()
-        proc.wait()
-    assert (root / name / "result.json").exists(), "".join(lines[-40:])
-    return json.loads((root / name / "result.json").read_text()), "".join(lines)
+    result, log = fed.run(config, RUN_SECONDS, on_line)
+    assert result is not None, log[-4000:]
+    return result, log
 
 
 def test_deployed_fogl_equals_the_simulated_run(federation):

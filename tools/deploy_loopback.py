@@ -11,7 +11,6 @@ overhead, and whether the runs agree.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 import time
@@ -36,20 +35,15 @@ OUT = ROOT / "reports" / "deploy_loopback.md"
 
 
 def deployed(fed: Loopback, config: dict, out: Path, timeout: float) -> tuple[dict, float]:
+    def show(line: str) -> None:
+        if line.startswith("deploy:"):
+            print(line.rstrip(), flush=True)
+
     t0 = time.perf_counter()
-    proc = fed.run({**config, "out": str(out)}, timeout)
-    try:
-        for line in proc.stdout:
-            if line.startswith("deploy:"):
-                print(line.rstrip(), flush=True)
-            if (out / "result.json").exists() or time.perf_counter() - t0 > timeout:
-                break
-    finally:
-        proc.kill()
-        proc.wait()
-    if not (out / "result.json").exists():
+    result, _ = fed.run({**config, "out": str(out)}, timeout, show)
+    if result is None:
         sys.exit(f"deploy_loopback: no result in {timeout:.0f} s; logs in {fed.logs}")
-    return json.loads((out / "result.json").read_text()), time.perf_counter() - t0
+    return result, time.perf_counter() - t0
 
 
 def main() -> None:

@@ -105,7 +105,7 @@ def load_server_data(
     parts = [GraspData.from_prepared(load_prepared(folder / "test")).to(device)]
     if (folder / "heldout").is_dir():
         parts.append(GraspData.from_prepared(load_prepared(folder / "heldout")).to(device))
-    test = GraspData.concat(parts) if len(parts) > 1 else parts[0]
+    test = GraspData.concat(parts)
     if scenario == "none":
         return test, None
     aux = folder / "auxiliary"

@@ -9,12 +9,16 @@ nothing outlives the federation; no dependency is installed at run time (no netw
 
 from __future__ import annotations
 
+import json
 import os
+import queue
 import signal
 import socket
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 from .keys import write_node_key, write_tls
@@ -146,13 +150,17 @@ class Loopback:
             timeout=timeout,
         )
 
-    def run(self, config: dict, timeout: float) -> subprocess.Popen:
-        """``flwr run`` of the FOGL app with ``config`` (run config overrides), streaming its
-        log; the caller reads its stdout (lines) and waits for it."""
+    def run(
+        self, config: dict, timeout: float, on_line: Callable[[str], None] | None = None
+    ) -> tuple[dict | None, str]:
+        """``flwr run`` of the FOGL app with ``config`` (run config overrides; ``out`` names the
+        result's folder), streaming its log until ``out/result.json`` appears, the run ends or
+        ``timeout`` seconds pass: (the result or None, the log). Each log line goes to
+        ``on_line`` as it arrives."""
         path = self.root / "run-config.toml"
         path.write_text("".join(f"{k} = {toml_value(v)}\n" for k, v in config.items()))
-        self.run_timeout = timeout
-        return subprocess.Popen(
+        result = Path(str(config["out"])) / "result.json"
+        proc = subprocess.Popen(
             [str(BIN / "flwr"), "run", str(APP), "loopback", "--run-config", str(path), "--stream"],
             env=self.env,
             cwd=self.root,
@@ -161,6 +169,24 @@ class Loopback:
             text=True,
             start_new_session=True,
         )
+        lines: queue.Queue[str] = queue.Queue()  # read beside the loop: the deadline holds
+        reader = threading.Thread(target=_read_lines, args=(proc.stdout, lines), daemon=True)
+        reader.start()
+        log, end = [], time.monotonic() + timeout
+        try:
+            while not result.exists() and time.monotonic() < end:
+                try:
+                    line = lines.get(timeout=0.5)
+                except queue.Empty:
+                    if not reader.is_alive() and lines.empty():
+                        break  # the run ended without a result
+                    continue
+                log.append(line)
+                if on_line:
+                    on_line(line)
+        finally:
+            _end_group(proc, signal.SIGKILL)
+        return (json.loads(result.read_text()) if result.exists() else None), "".join(log)
 
     def stop(self) -> None:
         """End every process this federation started (SuperNodes first)."""
@@ -175,6 +201,11 @@ class Loopback:
 
     def __exit__(self, *exc) -> None:
         self.stop()
+
+
+def _read_lines(stream, lines: queue.Queue) -> None:
+    for line in stream:
+        lines.put(line)
 
 
 def _end_group(p: subprocess.Popen, sig: int) -> None:
