@@ -24,9 +24,11 @@ TINY_PIPELINE = {
         "heldout_views_per_object": 1,
     },
     "prepare": {"size_px": 16},
-    "partition": {"n_robots": 3},
+    # a small test split (the held-out views add one image of each of the 184 instances)
+    "partition": {"n_robots": 3, "test_fraction": 0.05},
     "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
-    "train": {"rounds": 2, "local_epochs": 1},
+    # one step a round: a robot holds a few dozen images
+    "train": {"rounds": 2, "local_epochs": 1, "batch_size": 64},
     # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here);
     # two rounds, the fewest FOGL runs in (Step 1, then Step 2)
     "regressors": {"rounds": 2, "local_epochs": 1, "step1_max_rounds": 1, "batch_size": 64},
