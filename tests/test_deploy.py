@@ -108,10 +108,10 @@ def test_a_supernode_killed_mid_run_is_left_out_and_rejoins(federation):
         root,
         "killed",
         kill_then_restart,
+        # the round timeout stays long (replies are slow on a machine busy with other tests: a
+        # SuperNode starts a process per message); the killed robot's messages come back as
+        # errors once the SuperLink finds its node offline (no heartbeat for a minute)
         params=str(root / "longer.yaml"),
-        # the killed robot's rounds wait this long; the others reply well within it, also on a
-        # machine busy with other tests (a SuperNode starts a process per message)
-        **{"round-timeout": 60.0},
     )
     missing = [h["extra"].get("missing", []) for h in deployed["history"]]
     step1 = deployed["fogl"]["step1_rounds"]
