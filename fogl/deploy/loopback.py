@@ -58,7 +58,9 @@ class Loopback:
         self.port = free_port()
         self.superlink: subprocess.Popen | None = None
         self.supernodes: dict[str, subprocess.Popen] = {}
-        self.env = dict(os.environ, FLWR_HOME=str(self.home), PYTHONUNBUFFERED="1")
+        # Flower's processes start their helpers (flower-superexec, flwr-clientapp) by name
+        path = f"{BIN}{os.pathsep}{os.environ.get('PATH', '')}"
+        self.env = dict(os.environ, FLWR_HOME=str(self.home), PYTHONUNBUFFERED="1", PATH=path)
         write_tls(self.certs, ["127.0.0.1"])
         (self.home / "config.toml").write_text(
             '[superlink]\ndefault = "loopback"\n\n[superlink.loopback]\n'
