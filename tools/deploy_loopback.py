@@ -6,6 +6,11 @@ overhead, and whether the runs agree.
 
     python tools/deploy_loopback.py            # FOGL-FedAvg at r = 1 (after `dvc repro prepare`)
     python tools/deploy_loopback.py --variant none --rounds 2
+    python tools/deploy_loopback.py --robots 8   # fewer SuperNodes than the default 20
+
+On a machine with few cores the default 20 SuperNodes may not run at all: each message starts a
+ClientApp process, which must claim its task within 30 s (Flower's heartbeat interval), and 20
+of them starting at once on 2 cores take longer, so the tasks expire and start over.
 """
 
 from __future__ import annotations
@@ -53,11 +58,14 @@ def main() -> None:
     ap.add_argument("--r", type=float, default=1.0)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--rounds", type=int, help="train.rounds (default: params.yaml's)")
+    ap.add_argument("--robots", type=int, help="partition.n_robots (default: params.yaml's)")
     ap.add_argument("--timeout", type=float, default=3600.0)
     args = ap.parse_args()
     overrides = {"compute.torch_threads": 1}
     if args.rounds:
         overrides |= {"train.rounds": args.rounds, "fogl.step1_max_rounds": args.rounds - 1}
+    if args.robots:
+        overrides |= {"partition.n_robots": args.robots}
     params = Params.load(ROOT / "params.yaml").with_overrides(overrides)
     settings = Settings.from_params(params)
     spec = CellSpec(args.method, args.r, args.variant, seed=args.seed)
@@ -94,17 +102,20 @@ def main() -> None:
             [h["mean_loss"] for h in result["history"]] == [h["mean_loss"] for h in sim.history],
             abs(result["accuracy"] - sim.accuracy),
         )
-    write_report(spec, result, deployed_s, times, same)
+    write_report(spec, len(folders), result, deployed_s, times, same)
 
 
-def write_report(spec, result, deployed_s, times, same) -> None:
+def write_report(spec, robots, result, deployed_s, times, same) -> None:
     base = times["robot by robot"]
+    # a query, a train request each round and an evaluation request each Step-1 round, per robot
+    step1 = (result.get("fogl") or {}).get("step1_rounds", 0)
+    messages = robots * (1 + len(result["history"]) + step1)
     lines = [
         "# A deployment on loopback against the simulator",
         "",
         f"`python {' '.join(sys.argv)}` on {machine()}; cell `{spec.run_label}`, "
-        f"{len(result['history'])} rounds; the SuperLink, one SuperNode per robot, TLS and "
-        "SuperNode keys on 127.0.0.1.",
+        f"{robots} robots, {len(result['history'])} rounds; the SuperLink, one SuperNode per "
+        "robot, TLS and SuperNode keys on 127.0.0.1.",
         "",
         "| run | wall time (s) | vs robot by robot | same losses | accuracy gap (points) |",
         "|---|---|---|---|---|",
@@ -117,7 +128,10 @@ def write_report(spec, result, deployed_s, times, same) -> None:
         "",
         f"Deployment overhead against the simulator's robot-by-robot run: "
         f"**{100 * (deployed_s / base - 1):.0f} %** (goal: at most 20 %). The deployed wall time "
-        "includes starting the run and every ClientApp process Flower starts per message.",
+        "includes starting the run and every ClientApp process Flower starts per message: "
+        f"{messages} messages, {(deployed_s - base) / messages:.2f} s of overhead each on this "
+        "machine, where all robots share its cores (on robots of their own, each pays only for "
+        "its own messages).",
         "",
     ]
     OUT.write_text("\n".join(lines))
