@@ -48,6 +48,7 @@ model:
   dropout: 0.0             # before GR-ConvNet's heads
   alexnet_input_px: 64     # torchvision's AlexNet needs >= 63 px (inputs are resized inside the model)
   resnet50_input_px: 32
+  resnet50_width: 64       # ResNet-50's bottleneck width per group (torchvision: 64)
   alexnet_hidden: 512      # AlexNet's two hidden FC layers (torchvision: 4096); shrunk at this scale
   quality_sigma_px: 1.0    # Gaussian filter on the quality map when decoding (paper scale: 2.0)
   jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)

@@ -26,7 +26,13 @@ TINY_PIPELINE = {
     "prepare": {"size_px": 16},
     # a small test split (the held-out views add one image of each of the 184 instances)
     "partition": {"n_robots": 3, "test_fraction": 0.05},
-    "model": {"channel_size": 2, "alexnet_hidden": 16, "resnet50_input_px": 16},
+    # ResNet-50 at a quarter of its width: its 23.5M parameters were most of the sweep's time
+    "model": {
+        "channel_size": 2,
+        "alexnet_hidden": 16,
+        "resnet50_input_px": 16,
+        "resnet50_width": 16,
+    },
     # one step a round: a robot holds a few dozen images
     "train": {"rounds": 2, "local_epochs": 1, "batch_size": 64},
     # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here);

@@ -75,6 +75,7 @@ class Settings:
             alexnet_input_px=m.get("alexnet_input_px", int, low=63),
             resnet50_input_px=m.get("resnet50_input_px", int, low=8),
             alexnet_hidden=m.get("alexnet_hidden", int, low=1),
+            resnet50_width=m.get("resnet50_width", int, low=1),
             quality_sigma_px=m.get("quality_sigma_px", float, low=0.0),
             jaw_ratio=m.get("jaw_ratio", float, low=0.0, low_open=True),
         )

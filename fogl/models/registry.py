@@ -23,6 +23,7 @@ class ModelConfig:
     alexnet_input_px: int  # torchvision's AlexNet needs at least 63 px
     resnet50_input_px: int
     alexnet_hidden: int  # width of AlexNet's two hidden fully connected layers (torchvision: 4096)
+    resnet50_width: int  # ResNet-50's bottleneck width per group (torchvision: 64)
     quality_sigma_px: float  # Gaussian sigma on the quality map when decoding
     jaw_ratio: float  # decoded jaw size as a fraction of the opening
 
@@ -43,7 +44,9 @@ def build_model(cfg: ModelConfig) -> GraspModel:
         from .regressors import GraspRegressor
 
         px = cfg.alexnet_input_px if cfg.name == "alexnet" else cfg.resnet50_input_px
-        model = GraspRegressor(cfg.name, cfg.image_size, px, cfg.jaw_ratio, cfg.alexnet_hidden)
+        model = GraspRegressor(
+            cfg.name, cfg.image_size, px, cfg.jaw_ratio, cfg.alexnet_hidden, cfg.resnet50_width
+        )
     else:
         raise ValueError(f"unknown model {cfg.name!r}; known: {', '.join(MODEL_NAMES)}")
     return model.to(memory_format=torch.channels_last)

@@ -6,6 +6,9 @@ image. Training picks one positive rectangle per image at random each time it is
 classic direct-regression setting, Redmon and Angelova 2015). torchvision's AlexNet needs at least
 63 px, so inputs are resized to ``input_px`` inside the model. ``alexnet_hidden`` narrows AlexNet's
 two 4096-unit fully connected layers (the default scale uses 512; the paper-scale preset 4096).
+``resnet50_width`` is ResNet-50's bottleneck width per group (torchvision's ``width_per_group``,
+64 in ResNet-50 and by default; narrower only for quick test runs: 16 has a quarter of the
+parameters).
 """
 
 from __future__ import annotations
@@ -40,6 +43,7 @@ class GraspRegressor(GraspModel):
         input_px: int,
         jaw_ratio: float = 0.5,
         alexnet_hidden: int = 4096,
+        resnet50_width: int = 64,
     ):
         super().__init__()
         import torchvision
@@ -61,7 +65,9 @@ class GraspRegressor(GraspModel):
                     nn.Linear(alexnet_hidden, OUTPUTS),
                 )
         elif backbone == "resnet50":
-            net = torchvision.models.resnet50(weights=None, num_classes=OUTPUTS)
+            net = torchvision.models.resnet50(
+                weights=None, num_classes=OUTPUTS, width_per_group=resnet50_width
+            )
             net.conv1 = _four_channel(net.conv1)
         else:
             raise ValueError(f"unknown regressor backbone {backbone!r}")

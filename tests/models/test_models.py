@@ -36,6 +36,17 @@ def test_regressors_output_six_values(name):
     assert first.in_channels == 4
 
 
+def test_resnet50_is_torchvisions_and_its_width_scales_its_bottlenecks():
+    default = build_model(model_config("resnet50", 32))
+    params = sum(p.numel() for p in default.parameters())
+    # torchvision's ResNet-50 (25 557 032 parameters), with a 4-channel stem and a 6-value head
+    assert params == 25_557_032 - 3 * 64 * 7 * 7 + 4 * 64 * 7 * 7 - 1000 * 2049 + 6 * 2049
+    narrow = build_model(model_config("resnet50", 32, resnet50_width=16))
+    assert narrow.net.layer1[0].conv1.out_channels == 16  # 64 wide in ResNet-50
+    assert narrow.net.layer4[0].conv3.out_channels == 2048  # the block outputs are unchanged
+    assert narrow(torch.randn(2, 4, 32, 32)).shape == (2, 6)
+
+
 RECTS = grasps_to_rectangles(
     np.array([[[14.0, 17.0, 0.4, 9.0, 4.5]], [[20.0, 10.0, -1.2, 7.0, 3.5]]])
 )
