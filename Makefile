@@ -7,9 +7,11 @@ export PATH := $(abspath $(VENV))/bin:$(PATH)
 
 .PHONY: install repro test test-deploy
 
+# pip byte-compiles what it installs: where PYTHONDONTWRITEBYTECODE is set, every process would
+# otherwise compile torch and the rest anew when it imports them (seconds per process).
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --no-compile -c constraints.txt -e '.[test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test]'
 	touch $@
 
 install: $(VENV)/.installed
