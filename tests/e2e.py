@@ -43,10 +43,12 @@ TINY_PIPELINE = {
     "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
     "pretrain": {"epochs": 1},
 }
-# Tests that share the built tiny pipeline (the session fixture ``tiny_pipeline_repo``) run in
-# one pytest-xdist worker, which builds it once: `make test` distributes with --dist loadgroup.
+# pytest-xdist groups (`make test` distributes with --dist loadgroup): the fault tests, which
+# share one copy of the built tiny pipeline (a module fixture; the session fixture
+# ``tiny_pipeline_repo`` builds it once for all workers), and the loopback federation of
+# tests/test_deploy.py (a module fixture)
 TINY_PIPELINE_GROUP = "tiny_pipeline"
-DEPLOY_GROUP = "deploy"  # the loopback federation of tests/test_deploy.py (a module fixture)
+DEPLOY_GROUP = "deploy"
 
 
 def repo_files() -> list[str]:

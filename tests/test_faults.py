@@ -16,7 +16,9 @@ import pytest
 
 from .e2e import TINY_PIPELINE_GROUP, copy_built_repo, run, stage_env
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group(TINY_PIPELINE_GROUP)]
+pytestmark = pytest.mark.slow
+# the tests on the module's one copy run in one worker, in order
+one_copy = pytest.mark.xdist_group(TINY_PIPELINE_GROUP)
 
 
 def _digest(*paths: Path) -> dict[str, str]:
@@ -56,6 +58,7 @@ def repo(tiny_pipeline_repo, tmp_path_factory):
     return copy_built_repo(tiny_pipeline_repo, tmp_path_factory.mktemp("faults") / "repo")
 
 
+@one_copy
 def test_killed_table_stage_resumes_with_the_same_bytes(repo):
     table = repo / "results" / "cells" / "table2" / "cells.json"
     reference = _digest(table, repo / "results" / "models" / "table2")
@@ -102,6 +105,7 @@ def _outputs(repo: Path) -> dict[str, str]:
     return _digest(*outputs, repo / "reports" / "recategorisation.md")
 
 
+@one_copy
 def test_bad_param_in_an_experiment_fails_and_keeps_the_outputs(repo):
     before, original = _outputs(repo), (repo / "params.yaml").read_text()
     proc = run(["dvc", "exp", "run", "-S", "r=1.5"], repo, check=False)
@@ -113,6 +117,7 @@ def test_bad_param_in_an_experiment_fails_and_keeps_the_outputs(repo):
     assert _outputs(repo) == before
 
 
+@one_copy
 @pytest.mark.parametrize(
     "key, value, named",
     [
@@ -144,6 +149,7 @@ def test_bad_param_fails_and_keeps_the_outputs(repo, key, value, named):
     assert _outputs(repo) == before
 
 
+@one_copy
 def test_corrupt_input_file_fails_and_keeps_the_outputs(repo, tmp_path):
     corrupt = tmp_path / "cornell"
     subprocess.run(["cp", "-r", str(repo / "data" / "raw" / "synthetic-cornell"), str(corrupt)])
@@ -158,7 +164,8 @@ def test_corrupt_input_file_fails_and_keeps_the_outputs(repo, tmp_path):
     assert _digest(*outputs) == before
 
 
-def test_queued_experiments_in_parallel_log_into_one_store(repo):
+def test_queued_experiments_in_parallel_log_into_one_store(tiny_pipeline_repo, tmp_path):
+    repo = copy_built_repo(tiny_pipeline_repo, tmp_path / "repo")
     names = ["queued-r025", "queued-r05"]
     for name, r in zip(names, ("0.25", "0.5")):
         # the focus experiment only (the ensemble stage logs it): the cells take no r

@@ -9,9 +9,9 @@ import pytest
 from fogl.experiments.paper import TABLES
 from fogl.tracking import rest, served_store
 
-from .e2e import TINY_PIPELINE_GROUP, copy_built_repo, run, stage_env
+from .e2e import copy_built_repo, run, stage_env
 
-pytestmark = [pytest.mark.slow, pytest.mark.xdist_group(TINY_PIPELINE_GROUP)]
+pytestmark = pytest.mark.slow
 
 
 def test_tiny_pipeline_end_to_end(tiny_pipeline_repo, tmp_path):
