@@ -19,12 +19,12 @@ install: $(VENV)/.installed
 repro: install
 	dvc repro
 
-# The tests on every core: tests sharing a built repository stay in one worker (--dist
-# loadgroup), and the long ones start first (tests/conftest.py). The deployment tests (Flower
-# starts a process per message) run on their own: with them CI takes longer than 30 minutes.
+# The tests on every core: tests sharing a built repository or a federation stay in one worker
+# (--dist loadgroup), and the long ones start first (tests/conftest.py).
 test: install
-	$(PY) -m pytest -q -n auto --dist loadgroup --no-loadscope-reorder -m "not deploy" --durations=15
+	$(PY) -m pytest -q -n auto --dist loadgroup --no-loadscope-reorder --durations=15
 
+# The deployment tests alone: Flower on loopback.
 test-deploy: install
 	$(PY) -m pytest -q -m deploy
 

@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from fogl.config import Params
+from fogl.deploy import codec
 from fogl.deploy.folders import split_for_deployment
 from fogl.deploy.keys import write_node_key
 from fogl.deploy.loopback import Loopback
@@ -26,7 +27,13 @@ pytestmark = [pytest.mark.slow, pytest.mark.deploy, pytest.mark.xdist_group(DEPL
 
 # tiny FOGL runs (the tiny world's models score 0 %, so M holds zeros: the eliminations and
 # clusters it leads to are pinned in tests/method, by the same code the server runs here)
-RUN = {"train.rounds": 2, "fogl.step1_max_rounds": 1, "compute.torch_threads": 1}
+# (three robots: every message starts a ClientApp process, a few CPU-seconds each)
+RUN = {
+    "partition.n_robots": 3,
+    "train.rounds": 2,
+    "fogl.step1_max_rounds": 1,
+    "compute.torch_threads": 1,
+}
 LONGER = {**RUN, "train.rounds": 5, "fogl.step1_max_rounds": 4}  # for the killed SuperNode
 SPEC = CellSpec("fedavg", 1.0, "fogl")
 RUN_SECONDS = 600  # one deployed run, at most
@@ -58,7 +65,7 @@ def deployed_run(fed, root, name, on_line=None, **config):
         "params": str(root / "params.yaml"),
         "server-data": str(root / "data" / "server"),
         "variant": SPEC.variant,
-        "robots": 4,
+        "robots": 3,
         "join-timeout": 120.0,
         "round-timeout": 300.0,  # no reply is late here: a late one would change the run
         "out": str(root / name),
@@ -76,7 +83,7 @@ def test_deployed_fogl_equals_the_simulated_run(federation):
     # the simulator asking each robot in turn: the arithmetic each SuperNode does
     local = replace(run.env, fleet=LocalFleet(cohort=False, batched=False))
     simulated = Run(run.spec, run.settings, local).execute()
-    assert "deploy: 4 robots: [0, 1, 2, 3]" in log
+    assert "deploy: 3 robots: [0, 1, 2]" in log
     assert not any(r["absent"] for r in deployed["fogl"]["step1"]), "a reply came too late"
     # exact on one machine (same kernels, one torch thread); across machines kernels may round
     # differently, and the accuracies then agree to within a few test images
@@ -95,15 +102,15 @@ def test_deployed_fogl_equals_the_simulated_run(federation):
 
 def test_a_supernode_killed_mid_run_is_left_out_and_rejoins(federation):
     fed, root, _, folders = federation
-    key = fed.certs / "robot-3"
+    key = fed.certs / "robot-2"
 
     def kill_then_restart(line):
-        if "deploy: round 2" in line and "robot-3" in fed.supernodes:
-            fed.kill("robot-3")  # a machine that dies mid-run
-        if "deploy: round 3" in line and "robot-3" not in fed.supernodes:
-            fed.start_supernode("robot-3", folders[3], key)  # the same key: the same node
+        if "deploy: round 2" in line and "robot-2" in fed.supernodes:
+            fed.kill("robot-2")  # a machine that dies mid-run
+        if "deploy: round 3" in line and "robot-2" not in fed.supernodes:
+            fed.start_supernode("robot-2", folders[2], key)  # the same key: the same node
 
-    deployed, _ = deployed_run(
+    deployed, log = deployed_run(
         fed,
         root,
         "killed",
@@ -115,12 +122,13 @@ def test_a_supernode_killed_mid_run_is_left_out_and_rejoins(federation):
     )
     missing = [h["extra"].get("missing", []) for h in deployed["history"]]
     step1 = deployed["fogl"]["step1_rounds"]
-    assert len(missing) == 5 and 3 not in missing[0]  # the run went to its end
-    gone = next(t for t, m in enumerate(missing) if 3 in m)  # its update missing from then ...
-    back = [t for t in range(gone + 1, step1) if 3 not in missing[t]]
+    assert len(missing) == 5 and 2 not in missing[0]  # the run went to its end
+    gone = next(t for t, m in enumerate(missing) if 2 in m)  # its update missing from then ...
+    back = [t for t in range(gone + 1, step1) if 2 not in missing[t]]
     assert gone < step1 and back, missing  # ... until it trains again in a later Step-1 round
     absent = {r["round"]: r["absent"] for r in deployed["fogl"]["step1"]}
-    assert 3 in absent.get(gone, [3])  # absent from M that round (if any report came back)
+    assert 2 in absent.get(gone, [2])  # absent from M that round (if any report came back)
+    assert f"deploy: no {codec.TRAIN} reply from robots [2]" in log
 
 
 def test_a_supernode_without_a_registered_key_is_refused(federation, tmp_path):

@@ -70,7 +70,12 @@ class FlowerFleet:
             new = list(self.grid.pull_messages(waiting))
             waiting -= {m.metadata.reply_to_message_id for m in new}
             replies += new
-        return [r for r in replies if not r.has_error()]
+        replies = [r for r in replies if not r.has_error()]
+        answered = {r.metadata.src_node_id for r in replies}
+        silent = sorted(self.known[n].id for n in contents if n in self.known and n not in answered)
+        if silent:  # an error reply (e.g. its node went offline) or none within the timeout
+            print(f"deploy: no {kind} reply from robots {silent}", flush=True)
+        return replies
 
     def refresh(self) -> None:
         """Ask the nodes that have not said who they are (new, restarted under a new id, or
