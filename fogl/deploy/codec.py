@@ -1,16 +1,22 @@
 """The robot <-> server messages (:mod:`fogl.federated.messages`) as Flower records.
 
-A model travels as an ``ArrayRecord`` (a state dict of CPU tensors, bytes unchanged); counts and
-accuracies as a ``MetricRecord``; what a robot needs to know about the run as a ``ConfigRecord``.
+A model travels as an ``ArrayRecord`` of two arrays: every tensor of its state dict, bytes
+unchanged, packed into one buffer, and the layout to unpack it (names, dtypes, shapes). Flower
+moves each array as an object of its own, which the SuperLink serves one request at a time, so a
+state dict of some seventy tensors per model (twenty models per Step-1 request) would cost
+seventy requests per model. Counts and accuracies travel as a ``MetricRecord``; what a robot
+needs to know about the run as a ``ConfigRecord``.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import asdict, dataclass
 
+import numpy as np
 import torch
-from flwr.app import ArrayRecord, ConfigRecord, MetricRecord, RecordDict
+from flwr.app import Array, ArrayRecord, ConfigRecord, MetricRecord, RecordDict
 
 from ..data.augment import AugmentConfig
 from ..federated.messages import EvaluationReport, EvaluationRequest, LocalUpdate, State
@@ -54,11 +60,32 @@ def run_settings(config) -> RobotSettings:
 
 
 def state_record(state: State) -> ArrayRecord:
-    return ArrayRecord({k: v.detach().cpu() for k, v in state.items()})
+    """``state`` as one packed buffer and its layout (:func:`record_state` unpacks it)."""
+    tensors = [v.detach().cpu().contiguous() for v in state.values()]
+    layout = [
+        [k, str(t.dtype).removeprefix("torch."), list(t.shape)] for k, t in zip(state, tensors)
+    ]
+    # (total bytes,) uint8: each tensor's bytes in turn, whatever its dtype
+    packed = torch.cat([t.reshape(-1).view(torch.uint8) for t in tensors]).numpy()
+    return ArrayRecord(
+        {
+            "layout": Array(np.frombuffer(json.dumps(layout).encode(), np.uint8)),
+            "data": Array(packed),
+        }
+    )
 
 
 def record_state(record: ArrayRecord, device: torch.device | str = "cpu") -> State:
-    return {k: v.to(device) for k, v in record.to_torch_state_dict().items()}
+    layout = json.loads(record["layout"].numpy().tobytes())
+    data = torch.from_numpy(record["data"].numpy())
+    state, offset = {}, 0
+    for key, dtype, shape in layout:
+        dtype = getattr(torch, dtype)
+        n = math.prod(shape) * torch.empty(0, dtype=dtype).element_size()
+        # (a copy: a view of another dtype must start at a multiple of its element size)
+        state[key] = data[offset : offset + n].clone().view(dtype).reshape(shape).to(device)
+        offset += n
+    return state
 
 
 def train_request(state: State, run: dict, round_idx: int, prox_mu: float) -> RecordDict:
