@@ -8,9 +8,10 @@ overhead, and whether the runs agree.
     python tools/deploy_loopback.py --variant none --rounds 2
     python tools/deploy_loopback.py --robots 8   # fewer SuperNodes than the default 20
 
-On a machine with few cores the default 20 SuperNodes may not run at all: each message starts a
-ClientApp process, which must claim its task within 30 s (Flower's heartbeat interval), and 20
-of them starting at once on 2 cores take longer, so the tasks expire and start over.
+Each message starts a ClientApp process, which must claim its task within 30 s (Flower's
+heartbeat interval). On 2 cores the default 20 SuperNodes run (about 26 min in all), with the
+environment byte-compiled (`make install`): where every process compiles torch anew on import,
+20 of them starting at once take longer, and their tasks expire and start over.
 """
 
 from __future__ import annotations
