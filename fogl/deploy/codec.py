@@ -3,8 +3,8 @@
 A model travels as an ``ArrayRecord`` of two arrays: every tensor of its state dict, bytes
 unchanged, packed into one buffer, and the layout to unpack it (names, dtypes, shapes). Flower
 moves each array as an object of its own, which the SuperLink serves one request at a time, so a
-state dict of some seventy tensors per model (twenty models per Step-1 request) would cost
-seventy requests per model. Counts and accuracies travel as a ``MetricRecord``; what a robot
+GR-ConvNet state dict of 111 tensors (and a Step-1 request carries the other robots' models)
+would cost 111 requests per model. Counts and accuracies travel as a ``MetricRecord``; what a robot
 needs to know about the run as a ``ConfigRecord``.
 """
 
