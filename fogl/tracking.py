@@ -211,7 +211,7 @@ def log_cell(
         params = {
             f"cell.{k}": v
             for k, v in result.summary().items()
-            if k in ("method", "variant", "r", "scenario", "backbone", "init", "seed")
+            if k in ("method", "variant", "r", "scenario", "backbone", "init", "seed", "replica")
         }
         params.update(settings_params(settings))
         metrics = []

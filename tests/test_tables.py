@@ -8,12 +8,14 @@ from fogl.reporting.claims import check_claims
 from fogl.reporting.tables import load_paper, render_csv_rows, render_markdown, table_values
 
 
-def test_230_unique_cells_in_one_group_per_table():
+def test_232_unique_cells_in_one_group_per_table():
+    # 230 table cells and Table II's two A/A replicas
     groups = sweep_groups()
     assert list(groups) == ["table2", "table3", "table4", "table5", "table6"]
-    assert [len(g) for g in groups.values()] == [36, 60, 60, 36, 38]
+    assert [len(g) for g in groups.values()] == [38, 60, 60, 36, 38]
     cells = [c for g in groups.values() for c in g]
-    assert len(cells) == len(set(cells)) == 230
+    assert len(cells) == len(set(cells)) == 232
+    assert sum(c.replica > 0 for c in cells) == 2
 
 
 def test_every_cell_runs_once_per_seed():
@@ -23,7 +25,7 @@ def test_every_cell_runs_once_per_seed():
         assert {(c.label, c.seed) for c in cells} == {
             (c.label, s) for c in one[group] for s in (0, 1, 2)
         }
-    assert len({c.run_label for g in three.values() for c in g}) == 690
+    assert len({c.run_label for g in three.values() for c in g}) == 696
 
 
 def test_shared_cells_are_the_same_run():

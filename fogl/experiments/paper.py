@@ -142,6 +142,18 @@ TABLES: tuple[Table, ...] = (
 )
 
 
+AA_ROW = "FedAvg (replica 1)"
+AA_CELLS: dict[str, CellSpec] = {
+    "IID": CellSpec("fedavg", 0.0, replica=1),
+    "r=1.0": CellSpec("fedavg", 1.0, replica=1),
+}
+"""The A/A check: Table II column name -> the same FedAvg run as that column's FedAvg cell (the
+same partition and start model) with only the robots' training stream redrawn (replica 1), so
+its true difference from the FedAvg cell is zero and the spread of the measured differences is
+the training noise alone. Seed 0 here; :func:`sweep_groups` runs each once per seed with Table
+II's cells."""
+
+
 def canonical(spec: CellSpec) -> CellSpec:
     """The same run whichever table asks: server data only where the run uses it."""
     uses_server = (
@@ -164,7 +176,8 @@ def cell_for(table: Table, row: str, column: Column) -> CellSpec | None:
 
 def sweep_groups(seeds: tuple[int, ...] = (0,)) -> dict[str, list[CellSpec]]:
     """Unique cells, each once per seed, grouped by the first table that lists them (one DVC
-    stage each, ``table<n>``); a table whose cells all appear earlier gets no group.
+    stage each, ``table<n>``); a table whose cells all appear earlier gets no group. Table II's
+    group also runs the A/A cells (:data:`AA_CELLS`), after the table's own.
 
     One stage per table rather than per column: a column has 7-12 cells, so a two-worker pool
     idles on the last cell of every column; a table keeps both workers busy."""
@@ -178,6 +191,8 @@ def sweep_groups(seeds: tuple[int, ...] = (0,)) -> dict[str, list[CellSpec]]:
                 if spec is not None and spec not in seen:
                     seen.add(spec)
                     cells.append(spec)
+        if table.number == 2:
+            cells.extend(AA_CELLS.values())  # no table lists a replica, so none was seen
         if cells:
             groups[group_name(table)] = [replace(c, seed=s) for s in seeds for c in cells]
     return groups

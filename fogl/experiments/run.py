@@ -182,7 +182,8 @@ def build_run(
     spec: CellSpec, settings: Settings, data: Datasets, partition: dict | None = None
 ) -> Run:
     """The run of ``spec``: the backbone's settings, the federation on ``partition`` (default: the
-    one :func:`partition_for` deals at ``spec.r`` with ``spec.seed``)."""
+    one :func:`partition_for` deals at ``spec.r`` with ``spec.seed``), its robots drawing
+    ``spec.replica``'s training streams."""
     t0 = time.perf_counter()
     settings = settings.with_seed(spec.seed).for_backbone(spec.backbone)
     torch.set_num_threads(settings.torch_threads)
@@ -202,6 +203,7 @@ def build_run(
         settings.aux_copies,
         data.heldout,
         settings.device,
+        spec.replica,
     )
     return Run(spec, settings, env, time.perf_counter() - t0)
 

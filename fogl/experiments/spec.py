@@ -5,6 +5,7 @@ holds its accuracy, curve, traffic and FOGL record."""
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from numbers import Integral
 
 from ..federated.algorithms import ALGORITHMS, KNOWLEDGE_BASED
 from ..method.fogl import cluster_agreement
@@ -19,7 +20,14 @@ class CellSpec:
     """What to run. ``r = 0`` is IID. ``scenario``: data on the server (none | cornell | jacquard).
     ``init``: scratch, or pretrained on the server's Cornell ``others`` / Jacquard set. ``seed``
     deals the partition and draws the initial model and every training step; a table entry is
-    the cell (:attr:`label`) over the seeds."""
+    the cell (:attr:`label`) over the seeds.
+
+    ``replica``: the robots' training stream (their batch orders, augmentation draws and dropout
+    masks) redrawn, everything else of the seed's run kept: the partition, the start model and
+    every other stream (the server's distillation draws, FOGL's tokens). Replica 0 is the run
+    itself; replica k > 0 is the same run with a different draw of the robots' training noise,
+    so two replicas differ only by that noise. The oracle trains centrally on a stream of its
+    own, not the robots', so it has replica 0 only."""
 
     method: str
     r: float
@@ -28,6 +36,7 @@ class CellSpec:
     backbone: str = "grconvnet"
     init: str = "scratch"
     seed: int = 0
+    replica: int = 0
 
     def __post_init__(self):
         if self.method not in METHODS:
@@ -38,6 +47,16 @@ class CellSpec:
             raise ValueError(f"unknown init {self.init!r}; known: {INITS}")
         if self.variant != "none" and self.method in ("oracle", "ensemble"):
             raise ValueError("FOGL runs on a federated base algorithm, not on oracle/ensemble")
+        if isinstance(self.replica, bool) or not isinstance(self.replica, Integral):
+            raise ValueError(f"replica must be an integer >= 0, not {self.replica!r}")
+        if self.replica < 0:
+            raise ValueError(f"replica must be an integer >= 0, not {self.replica!r}")
+        object.__setattr__(self, "replica", int(self.replica))  # a plain int (JSON, labels)
+        if self.replica and self.method == "oracle":
+            raise ValueError(
+                "the oracle trains centrally on a stream of its own, not on the robots' training "
+                f"streams: it has replica 0 only (not {self.replica})"
+            )
         needs_server_data = (
             self.method in KNOWLEDGE_BASED or self.variant == "fogl-l" or self.init != "scratch"
         )
@@ -50,7 +69,9 @@ class CellSpec:
     def label(self) -> str:
         r = "IID" if self.r == 0 else f"r={self.r:g}"
         variant = "" if self.variant == "none" else f"{self.variant}-"
-        return f"{variant}{self.method}|{r}|server={self.scenario}|{self.backbone}|init={self.init}"
+        label = f"{variant}{self.method}|{r}|server={self.scenario}|{self.backbone}"
+        label += f"|init={self.init}"
+        return f"{label}|replica={self.replica}" if self.replica else label
 
     @property
     def run_label(self) -> str:
@@ -92,10 +113,14 @@ class CellResult:
 
     def summary(self) -> dict:
         """The cell's outcome: a pure function of its spec, settings, data and code (the wall
-        time, which is not, is :attr:`seconds` only)."""
+        time, which is not, is :attr:`seconds` only). ``replica`` is a key only of a replica
+        (k > 0): the run itself (replica 0) has no such key."""
+        spec = asdict(self.spec)
+        if not spec["replica"]:
+            del spec["replica"]
         out = {
             "cell": self.spec.label,
-            **asdict(self.spec),
+            **spec,
             "accuracy": round(self.accuracy, 2),
             "n_test": self.n_test,
             "start_accuracy": None

@@ -82,13 +82,15 @@ def build_environment(
     aux_copies: int = 1,
     heldout: PreparedDataset | None = None,
     device: str = "cpu",
+    replica: int = 0,
 ) -> Environment:
     """Robots from ``partition`` (see :func:`fogl.data.partition.make_partition`), a server holding
     the scenario's auxiliary set (``none``: no data; ``cornell``: the ``others`` images;
     ``jacquard``: the Jacquard-layout set; either augmented ``aux_copies`` times, while
     ``server_eval`` keeps the set's own images once), and the test set: the
     partition's test split, and every ``heldout`` image (new views of the Cornell objects); the
-    model and every image on ``device``, once."""
+    model and every image on ``device``, once. ``replica``: which draw of the robots' training
+    streams (see :meth:`Robot.rng`); every other draw of ``seed`` is the same for all."""
     if scenario not in SCENARIOS:
         raise ValueError(f"unknown scenario {scenario!r}; known: {SCENARIOS}")
     if scenario == "jacquard" and jacquard is None:
@@ -103,6 +105,7 @@ def build_environment(
             train_cfg,
             seed,
             r["dominant_category"],
+            replica,
         )
         for r in partition["robots"]
     ]

@@ -23,6 +23,7 @@ class Robot:
         cfg: TrainConfig,
         seed: int,
         dominant: str = "",
+        replica: int = 0,
     ):
         self.id = robot_id
         self.dominant = (
@@ -32,6 +33,7 @@ class Robot:
         self.validation = validation
         self.cfg = cfg
         self.seed = seed
+        self.replica = replica  # which draw of the training stream (0: the seed's own)
 
     @property
     def n_train(self) -> int:
@@ -44,9 +46,13 @@ class Robot:
         return len(self.validation)
 
     def rng(self, round_idx: int) -> np.random.Generator:
-        return np.random.default_rng(
-            np.random.SeedSequence([self.seed, _STREAM_ROBOT, self.id, round_idx])
-        )
+        """The robot's training stream in round ``round_idx``: batch orders, augmentation draws
+        and (through the seed it gives torch) dropout masks. Replica 0 is the seed's own
+        stream; replica k > 0 is another, independent draw, for the same seed, robot and round."""
+        entropy = [self.seed, _STREAM_ROBOT, self.id, round_idx]
+        if self.replica:
+            entropy.append(self.replica)
+        return np.random.default_rng(np.random.SeedSequence(entropy))
 
     def train(
         self, model: GraspModel, global_state: State, round_idx: int, prox_mu: float = 0.0
