@@ -5,6 +5,10 @@ seeds with its 95% interval and every claim a verdict on a paired interval.
 Reads: seeds; results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
 reports/tables/paper_vs_ours.md, reports/tables/claims.{json,md}, reports/tables/fogl_summary.md,
 reports/tables/learning_curves.png
+
+The claims read each seed's tables, and the A/A replicas (FedAvg with only the robots' training
+stream redrawn) at ``(2, AA_ROW, column)``; a seed in which an entry a claim reads did not train
+is left out of that claim, and the claim's row says so.
 """
 
 import csv
@@ -17,7 +21,7 @@ from fogl.config import Params, run_seeds
 from fogl.errors import DataError
 from fogl.experiments.paper import TABLES, sweep_groups
 from fogl.io import atomic_dir, write_json
-from fogl.reporting.claims import check_claims, render_claims
+from fogl.reporting.claims import check_claims, render_claims, value_labels, verdict_note
 from fogl.reporting.summary import baseline_curves, fogl_summary
 from fogl.reporting.tables import (
     CI_NOTE,
@@ -28,7 +32,6 @@ from fogl.reporting.tables import (
     render_latex,
     render_markdown,
     render_side_by_side,
-    seed_values,
     table_values,
     test_set_note,
 )
@@ -88,35 +91,54 @@ def main() -> None:
             side.append(render_side_by_side(table, values, paper))
         if failures:
             side.insert(5, f"{NOT_TRAINED_NOTE}\n")
+        labels = value_labels()  # every entry and the A/A replicas -> its cell
+        not_trained = {}
         for k, seed in enumerate(seeds):  # each seed's own tables: the claims pair within a seed
-            ours[seed] = seed_values(TABLES, {label: acc[k] for label, acc in accuracy.items()})
-        claims = check_claims(paper, ours)
-        checked = render_claims(claims)
+            ours[seed] = {key: accuracy[label][k] for key, label in labels.items()}
+            not_trained[seed] = {
+                key for key, label in labels.items() if not cells[label][k]["trained"]
+            }
+        claims = check_claims(paper, ours, not_trained)
+        intro = (
+            "Each statistic is computed per seed from that seed's tables, so every difference "
+            "in it is paired (the same partition, start model and test images); ours is the "
+            f"mean over the seeds used (of {len(seeds)}: {', '.join(map(str, seeds))}) ± the "
+            f"half-width of its 95% interval (Student t). {verdict_note(claims)} {note}"
+        )
         (tmp / "paper_vs_ours.md").write_text(
-            "\n".join(side + ["## The paper's claims, checked", ""] + checked) + "\n"
+            "\n".join(
+                side + ["## The paper's claims, checked", "", intro, ""] + render_claims(claims, 3)
+            )
+            + "\n"
         )
         (tmp / "claims.md").write_text(
             "# The paper's claims, checked\n\n"
-            f"Each statistic is computed per seed from that seed's tables, so every difference "
-            f"in it is paired (the same partition, start model and test images); ours is the "
-            f"mean over {len(seeds)} seeds ± the half-width of its 95% interval (Student t). "
-            "*holds*: the interval lies on the paper's side of the threshold; *contradicted*: "
-            f"on the other side; *inconclusive*: it straddles the threshold. {note}\n\n"
-            + "\n".join(checked)
+            + intro
+            + "\n\n"
+            + "\n".join(render_claims(claims, 2))
             + "\n"
         )
         write_json(tmp / "claims.json", claims)
         (tmp / "fogl_summary.md").write_text(fogl_summary(cells))
         baseline_curves(cells, tmp / "learning_curves.png")
-    verdicts = Counter(c["verdict"] for c in claims if not c["aa_check"])
-    aa = all(c["aa_passed"] for c in claims if c["aa_check"])
+    family = [c for c in claims if c["family"]]
+    per_claim = Counter(c["verdict"] for c in family)
+    adjusted = Counter(c["holm_verdict"] for c in family)
+    aa = ", ".join(f"{c['id'].removeprefix('AA.')} {c['verdict']}" for c in claims if c["aa_check"])
     n_failed = sum(v == len(seeds) for v in untrained.values())
     print(
         f"tables: Tables II-VI from {len(accuracy)} cells x {len(seeds)} seeds "
-        f"({n_failed} not trained in any seed); of "
-        f"{sum(verdicts.values())} claims {verdicts['holds']} hold, {verdicts['contradicted']} "
-        f"are contradicted, {verdicts['inconclusive']} inconclusive; A/A check "
-        f"{'inconclusive, as it must be' if aa else 'FAILED'}"
+        f"({n_failed} not trained in any seed); of {len(family)} claims at 95% "
+        f"{_counts(per_claim)}; Holm (m = {len(family)}) {_counts(adjusted)}; "
+        f"A/A checks (expected inconclusive): {aa}"
+    )
+
+
+def _counts(verdicts: Counter) -> str:
+    return (
+        f"{verdicts['holds']} hold, {verdicts['contradicted']} contradicted, "
+        f"{verdicts['inconclusive']} inconclusive, {verdicts['no spread measured']} no spread "
+        "measured"
     )
 
 

@@ -1,11 +1,12 @@
-"""Means over seeds with Student-t 95% intervals, and the verdicts they give (known answers)."""
+"""Means over seeds with Student-t 95% intervals, and the verdicts they give (known answers); the
+p-value tests behind the verdicts are in test_claims.py."""
 
 import math
 
 import numpy as np
 import pytest
 
-from fogl.reporting.intervals import Above, Interval, Within, mean_ci
+from fogl.reporting.intervals import Above, Below, Interval, Within, mean_ci
 
 
 def test_known_answers():
@@ -34,10 +35,15 @@ def test_above_verdicts():
     assert rule.verdict(Interval(5.0, 2.0, 3)) == "holds"
     assert rule.verdict(Interval(-5.0, 2.0, 3)) == "contradicted"
     assert rule.verdict(Interval(1.0, 2.0, 3)) == "inconclusive"
-    assert rule.verdict(Interval(0.0, 0.0, 3)) == "inconclusive"  # exactly on the threshold
+    assert rule.verdict(Interval(0.0, 0.0, 3)) == "no spread measured"  # zero width
+    assert rule.verdict(Interval(5.0, 0.0, 3)) == "no spread measured"  # never decisive
     assert rule.verdict(Interval(9.0, math.nan, 1)) == "inconclusive"  # one seed
     assert Above(50.0).verdict(Interval(60.0, 5.0, 3)) == "holds"
     assert Above(50.0).holds_at(50.1) and not Above(50.0).holds_at(50.0)
+    below = Below(0.0)
+    assert below.verdict(Interval(-5.0, 2.0, 3)) == "holds"
+    assert below.verdict(Interval(5.0, 2.0, 3)) == "contradicted"
+    assert below.holds_at(-0.1) and below.describe() == "< 0"
 
 
 def test_within_is_an_equivalence_claim():
@@ -47,3 +53,4 @@ def test_within_is_an_equivalence_claim():
     assert rule.verdict(Interval(5.0, 1.0, 3)) == "contradicted"
     assert rule.verdict(Interval(-5.0, 1.0, 3)) == "contradicted"
     assert rule.holds_at(-2.0) and not rule.holds_at(2.1)
+    assert rule.verdict(Interval(0.0, 0.0, 3)) == "no spread measured"

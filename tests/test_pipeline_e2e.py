@@ -34,9 +34,11 @@ def test_tiny_pipeline_end_to_end(tiny_pipeline_repo, tmp_path):
         md = (repo / "reports" / "tables" / f"table{table.number}.md").read_text()
         assert "| Algorithm |" in md and "test images" in md
     claims = json.loads((repo / "reports" / "tables" / "claims.json").read_text())
-    assert all(c["n_seeds"] == 1 for c in claims)
+    assert all(c["n_seeds"] + len(c["left_out"]) == 1 for c in claims)  # a seed used or named
     assert {c["verdict"] for c in claims} == {"inconclusive"}  # one seed decides nothing
-    assert [c["aa_check"] for c in claims].count(True) == 1
+    assert {c["holm_verdict"] for c in claims if c["family"]} == {"inconclusive"}
+    assert [c["id"] for c in claims if c["aa_check"]] == ["AA.IID", "AA.r=1.0"]
+    assert sum(c["family"] for c in claims) == 22
     # the DVC outputs hold no wall times (same params, same bytes); those go beside them
     for table in ("table2", "table3"):
         records = json.loads((repo / "results" / "cells" / table / "cells.json").read_text())

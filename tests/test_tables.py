@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fogl.experiments.paper import TABLES, cell_for, sweep_groups
+from fogl.experiments.paper import AA_CELLS, AA_ROW, TABLES, cell_for, sweep_groups
 from fogl.reporting.claims import check_claims
 from fogl.reporting.tables import load_paper, render_csv_rows, render_markdown, table_values
 
@@ -103,69 +103,73 @@ def test_every_paper_number_has_a_cell_and_every_dash_none():
 def test_claim_checks_reproduce_the_papers_own_figures():
     paper = load_paper()
     claims = check_claims(paper, {0: paper})
-    figures = {c["claim"]: c["paper"] for c in claims}
-    stated = {"13.22": 13.22, "4.7)": 4.7, "4.32)": 4.32, "0.90)": 0.90, "8.2)": 8.2}
-    for marker, value in stated.items():
-        (figure,) = [v for k, v in figures.items() if marker in k]
-        assert figure == pytest.approx(value, abs=0.006)
+    quoted = [c for c in claims if c["paper_quoted"] is not None]
+    assert len(quoted) == 10
+    for c in quoted:  # the paper's tables give the figures its text quotes, to rounding
+        if c["id"] == "IV.light_drop":  # its text: 10.74 - 2.08; its tables: 10.74 - 2.28
+            assert c["paper"] == pytest.approx(c["paper_quoted"] - 0.20, abs=0.01)
+            continue
+        assert c["paper"] == pytest.approx(c["paper_quoted"], abs=0.011), c["id"]
     assert all(c["holds_in_paper"] for c in claims if not c["aa_check"])
     # one seed gives no interval, so nothing is decided
     assert {c["verdict"] for c in claims} == {"inconclusive"}
+    assert {c["holm_verdict"] for c in claims if c["family"]} == {"inconclusive"}
 
 
 def _seed_tables(shift: dict[tuple[int, str, str], float], noise: float, seeds=5) -> dict:
-    """The paper's tables once per seed: every entry moved by the same seeded noise within a
-    seed (a shared partition and start model), plus ``shift`` on some entries."""
+    """The paper's tables once per seed, with the A/A replicas equal to FedAvg: every entry
+    moved by the same seeded noise within a seed (a shared partition and start model) and by a
+    little noise of its own (0.5 points), plus ``shift`` on some entries."""
     paper = load_paper()
+    paper |= {(2, AA_ROW, c): paper[(2, "FedAvg", c)] for c in AA_CELLS}
     rng = np.random.default_rng(0)
     out = {}
     for seed in range(seeds):
         common = rng.normal(0, noise)
         out[seed] = {
-            k: None if v is None else v + common + shift.get(k, 0.0) for k, v in paper.items()
+            k: None if v is None else v + common + rng.normal(0, 0.5) + shift.get(k, 0.0)
+            for k, v in paper.items()
         }
     return out
 
 
 def test_claim_verdicts_hold_contradict_and_stay_inconclusive():
-    # the same noise on every entry of a seed cancels in a paired difference: the paper's claims
-    # hold; FedNova = FedAvg at IID exactly, so the A/A difference is 0 with a zero interval
+    # the noise shared within a seed cancels in a paired difference; what is left is small: the
+    # paper's Table III gain holds, per claim and under Holm
     paper = load_paper()
-    same = {(2, "FedNova", "IID"): paper[(2, "FedAvg", "IID")] - paper[(2, "FedNova", "IID")]}
-    claims = {c["claim"][:20]: c for c in check_claims(paper, _seed_tables(same, 5.0))}
-    table3 = claims["Table III: FOGL's me"]
-    assert table3["verdict"] == "holds" and table3["ours_mean"] == pytest.approx(4.7, abs=0.01)
-    aa = claims["A/A check, Table II:"]
-    assert aa["ours_ci95"] == pytest.approx(0.0, abs=1e-9) and aa["verdict"] == "inconclusive"
-    assert aa["aa_passed"]
+    claims = {c["id"]: c for c in check_claims(paper, _seed_tables({}, 5.0))}
+    table3 = claims["III.gain"]
+    assert table3["verdict"] == table3["holm_verdict"] == "holds"
+    assert table3["ours_mean"] == pytest.approx(4.7, abs=0.3) and table3["n_seeds"] == 5
+    # the A/A checks: outside the family, their noise measured, reported as they come out
+    aa = [c for c in claims.values() if c["aa_check"]]
+    assert [c["id"] for c in aa] == ["AA.IID", "AA.r=1.0"]
+    assert all(c["ours_ci95"] > 0 and c["holm_verdict"] is None for c in aa)
+    assert all(c["verdict"] == "inconclusive" for c in aa)  # so it came out, here
     # FOGL made worse than its base in every Table III entry: contradicted
     worse = {
         (3, f"FOGL-{s}", c): -10.0
         for s in ("Avg", "Prox", "Nova", "Distill", "Dfusion")
         for c in ("IID", "r=0.25", "r=0.5", "r=0.75", "r=1.0")
     }
-    claims = {c["claim"][:20]: c for c in check_claims(paper, _seed_tables(worse | same, 5.0))}
-    assert claims["Table III: FOGL's me"]["verdict"] == "contradicted"
-    # an A/A difference that is not noise fails the check
-    off = {(2, "FedNova", "IID"): same[(2, "FedNova", "IID")] + 3.0}
-    aa = next(c for c in check_claims(paper, _seed_tables(off, 5.0)) if c["aa_check"])
-    assert aa["verdict"] == "holds" and aa["aa_passed"] is False
+    claims = {c["id"]: c for c in check_claims(paper, _seed_tables(worse, 5.0))}
+    assert claims["III.gain"]["verdict"] == claims["III.gain"]["holm_verdict"] == "contradicted"
+    # an A/A difference that is not noise is reported as such, not hidden
+    off = {(2, AA_ROW, "IID"): 3.0}
+    aa = next(c for c in check_claims(paper, _seed_tables(off, 5.0)) if c["id"] == "AA.IID")
+    assert aa["verdict"] == "above 0" and aa["ours_mean"] == pytest.approx(3.0, abs=0.5)
 
 
-def test_a_a_check_is_inconclusive_on_pure_noise():
-    # independent noise per run (no shared part): the A/A difference is noise around 0, and its
-    # interval covers 0 in about 95% of the draws
+def test_the_a_a_checks_are_replicas_outside_the_family():
+    # FedAvg replica 1 against FedAvg at IID and r = 1.0; no other A/A check (FedNova - FedAvg
+    # at IID is the same run in exact arithmetic and measured no noise)
     paper = load_paper()
-    rng = np.random.default_rng(1)
-    passed = 0
-    for _ in range(400):
-        ours = {
-            s: {k: None if v is None else 50.0 + rng.normal(0, 4) for k, v in paper.items()}
-            for s in range(3)
-        }
-        aa = next(c for c in check_claims(paper, ours) if c["aa_check"])
-        passed += aa["aa_passed"]
-    assert 0.92 <= passed / 400 <= 0.98
+    claims = check_claims(paper, _seed_tables({}, 1.0))
+    aa = [c for c in claims if c["aa_check"]]
+    assert len(aa) == 2 and not any(c["family"] for c in aa)
+    assert all("FedAvg replica 1 minus FedAvg" in c["statistic"] for c in aa)
+    assert not any("FedNova minus FedAvg" in c["statistic"] for c in claims)
+    assert sum(c["family"] for c in claims) == 22
 
 
 def test_longest_cells_are_scheduled_first():
@@ -180,7 +184,10 @@ def test_longest_cells_are_scheduled_first():
 
 
 def test_a_zero_accuracy_is_a_value_not_a_gap():
-    from fogl.reporting.claims import light_close_to_full
+    from fogl.reporting.claims import CLAIMS
 
+    (light,) = [c for c in CLAIMS if c.id == "III.light_close"]
     zeros = {k: (None if v is None else 0.0) for k, v in load_paper().items()}
-    assert light_close_to_full(zeros)[1] == 0.0
+    assert light(zeros) == 0.0
+    row = next(c for c in check_claims(load_paper(), {0: zeros}) if c["id"] == "III.light_close")
+    assert row["n_seeds"] == 1 and row["left_out"] == {} and row["ours_mean"] == 0.0

@@ -1,6 +1,6 @@
 """The tables stage over several seeds, on made-up cell records (no training): entries are means
-with intervals, claims are paired per seed, the A/A check behaves, and a missing run is an error
-that names it."""
+with intervals, claims are paired per seed, the A/A checks carry the replica's noise, a seed that
+did not train is left out of a claim and named, and a missing run is an error that names it."""
 
 import csv
 import json
@@ -69,33 +69,45 @@ def _tables(tmp_path: Path) -> subprocess.CompletedProcess:
 def test_tables_over_seeds(tmp_path):
     rng = np.random.default_rng(0)
     shift = {s: rng.normal(0, 3) for s in SEEDS}  # shared within a seed
-    # FedNova is FedAvg exactly (the A/A pair); FOGL is 5 points better than its base
+    # FedNova is FedAvg exactly, FOGL exactly 5 points better than its base in every seed; the
+    # A/A replica (FedAvg with its training stream redrawn) has noise of its own
     noise = {}
 
     def accuracy(spec):
         base = spec.method if spec.method != "fednova" else "fedavg"
-        key = (base, spec.r, spec.backbone, spec.init, spec.seed)
+        key = (base, spec.r, spec.backbone, spec.init, spec.seed, spec.replica)
         noise.setdefault(key, rng.normal(0, 2))
         return 50.0 + shift[spec.seed] + noise[key] + (5.0 if spec.variant != "none" else 0.0)
 
     _write(tmp_path, accuracy)
     done = _tables(tmp_path)
     assert done.returncode == 0, done.stderr
-    assert "A/A check inconclusive, as it must be" in done.stdout
+    assert "of 22 claims at 95%" in done.stdout and "Holm (m = 22)" in done.stdout
+    assert "A/A checks (expected inconclusive): IID " in done.stdout
     with (tmp_path / "reports" / "tables" / "table2.csv").open() as f:
         rows = {(r["algorithm"], r["column"]): r for r in csv.DictReader(f)}
     fedavg = rows[("FedAvg", "IID")]
     assert fedavg["n_seeds"] == "3" and float(fedavg["ci95"]) > 0
     assert rows[("FedAvg", "IID")]["mean"] == rows[("FedNova", "IID")]["mean"]
     claims = json.loads((tmp_path / "reports" / "tables" / "claims.json").read_text())
-    # +5 in every seed: holds, with a zero interval
-    (table3,) = [c for c in claims if c["claim"].startswith("Table III: FOGL's mean gain")]
-    assert table3["verdict"] == "holds" and table3["ours_mean"] == pytest.approx(5.0)
-    (aa,) = [c for c in claims if c["aa_check"]]
-    assert aa["ours_mean"] == 0.0 and aa["verdict"] == "inconclusive" and aa["aa_passed"]
+    assert all(c["n_seeds"] == 3 and c["left_out"] == {} for c in claims)
+    # +5 in every seed exactly: a zero-width interval, which measured no noise and decides
+    # nothing, per claim or under Holm
+    (table3,) = [c for c in claims if c["id"] == "III.gain"]
+    assert table3["ours_mean"] == pytest.approx(5.0) and table3["ours_ci95"] == pytest.approx(0)
+    assert table3["verdict"] == table3["holm_verdict"] == "no spread measured"
+    assert table3["min_effect"] is None and table3["holm_m"] == 22
+    # the A/A checks: outside the family, real noise, reported as they come out
+    aa = [c for c in claims if c["aa_check"]]
+    assert [c["id"] for c in aa] == ["AA.IID", "AA.r=1.0"]
+    for c in aa:
+        assert c["ours_ci95"] > 0 and c["p_value"] is not None and c["holm_verdict"] is None
+        assert c["verdict"] in ("inconclusive", "above 0", "below 0")
+    assert sum(c["family"] for c in claims) == 22
     md = (tmp_path / "reports" / "tables" / "table2.md").read_text()
     assert " ± " in md and "1246 test images" in md and "1.4 points" in md
-    assert "holds" in (tmp_path / "reports" / "tables" / "claims.md").read_text()
+    text = (tmp_path / "reports" / "tables" / "claims.md").read_text()
+    assert "m = 22" in text and "The A/A checks (outside the family)" in text
 
 
 def test_cells_that_did_not_train_are_shown_as_such(tmp_path):
@@ -125,6 +137,23 @@ def test_cells_that_did_not_train_are_shown_as_such(tmp_path):
     assert "*not trained*" in (out / "paper_vs_ours.md").read_text()
     assert "$^\\dagger$1" in (out / "table6.tex").read_text()
     assert "not trained in any seed" in done.stdout
+    # a claim leaves out, and names, the seeds in which an entry it reads did not train
+    claims = {c["id"]: c for c in json.loads((out / "claims.json").read_text())}
+    resnet = claims["VI.baselines.resnet50"]
+    assert resnet["n_seeds"] == 0 and sorted(resnet["left_out"]) == ["0", "1", "2"]
+    assert resnet["left_out"]["0"].startswith("Table VI FOGL-Avg resnet50/IID, ")
+    assert resnet["left_out"]["0"].endswith(" and 9 more did not train")  # 12 entries
+    assert resnet["ours_mean"] is None and resnet["verdict"] == "inconclusive"
+    alexnet = claims["VI.baselines.alexnet"]
+    assert alexnet["n_seeds"] == 2 and alexnet["seeds_used"] == [0, 2]
+    assert alexnet["left_out"] == {  # FedAvg and FOGL-Avg (on FedAvg) failed in seed 1
+        "1": "Table VI FOGL-Avg alexnet/IID, Table VI FOGL-Avg alexnet/r=1.0, "
+        "Table VI FedAvg alexnet/IID and 1 more did not train"
+    }
+    assert claims["II.falls"]["n_seeds"] == 3  # reads no failed entry
+    md = (out / "claims.md").read_text()
+    assert "2 (seed 1 left out)" in md
+    assert "(VI.baselines.alexnet): seed 1 left out: Table VI FOGL-Avg alexnet/IID" in md
 
 
 def test_a_missing_run_is_named(tmp_path):
