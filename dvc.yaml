@@ -42,6 +42,7 @@ stages:
       - variant
       - data
       - generate
+      - calibration
       - prepare
       - partition
       - model

@@ -33,6 +33,13 @@ generate:
                                   # 1024 px at paper scale (prepare.size_px 224)
   workers: 2
 
+calibration:               # the calibration study (studies/dvc.yaml: dvc repro studies/dvc.yaml)
+  generate_seed: 1         # it runs on the benchmark drawn with this generator seed, another draw
+                           # than generate.seed's (validate refuses the same seed), so it never
+                           # trains on or scores the tables' images
+  object_folds: 5          # held-out-object split: the Cornell objects of every category with two
+                           # or more objects dealt to this many folds, each object in one fold
+
 prepare:
   size_px: 32              # working resolution (paper scale: 224)
   cornell_crop_px: 200     # square crop around the grasps in the 640x480 image (paper scale: 300)

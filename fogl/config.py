@@ -137,12 +137,40 @@ class DataConfig:
     @classmethod
     def from_params(cls, p: Params) -> DataConfig:
         d = p.section("data")
-        category_map = d.get("category_map", str, default="")
         return cls(
             Path(d.get("cornell_dir", str)),
             Path(d.get("jacquard_dir", str)),
-            Path(category_map) if category_map else None,
+            category_map(p),
             d.get("jacquard_depth", str, choices=("perfect", "stereo")),
+        )
+
+
+def category_map(p: Params) -> Path | None:
+    """``data.category_map``: a CSV ``object_name,large_category,small_category``; None (``""``)
+    is the shipped Table I map."""
+    value = p.section("data").get("category_map", str, default="")
+    return Path(value) if value else None
+
+
+@dataclass(frozen=True)
+class CornellDraw:
+    """One draw of the synthetic Cornell-layout set and its held-out views: the generator seed,
+    the views per object instance, the held-out views per robot-category instance, and the
+    rendering processes (``generate.*``, the seed apart)."""
+
+    seed: int
+    views_per_object: int
+    heldout_views_per_object: int
+    workers: int
+
+    @classmethod
+    def from_params(cls, p: Params, seed: int) -> CornellDraw:
+        g = p.section("generate")
+        return cls(
+            seed,
+            g.get("cornell_views_per_object", int, low=1),
+            g.get("heldout_views_per_object", int, low=1),
+            g.get("workers", int, low=1),
         )
 
 
@@ -159,15 +187,51 @@ class GenerateConfig:
     @classmethod
     def from_params(cls, p: Params) -> GenerateConfig:
         g = p.section("generate")
+        cornell = CornellDraw.from_params(p, g.get("seed", int, low=0))
         return cls(
-            g.get("seed", int, low=0),
-            g.get("cornell_views_per_object", int, low=1),
-            g.get("heldout_views_per_object", int, low=1),
+            cornell.seed,
+            cornell.views_per_object,
+            cornell.heldout_views_per_object,
             g.get("jacquard_objects", int, low=1),
             g.get("jacquard_scenes_per_object", int, low=1),
             g.get("jacquard_size_px", int, low=64, high=4096),
-            g.get("workers", int, low=1),
+            cornell.workers,
         )
+
+
+@dataclass(frozen=True)
+class CalibrationConfig:
+    """The calibration study (``calibration.*``): the generator seed of the benchmark it runs on
+    (another draw than the tables', whose images it never scores) and the number of folds the
+    held-out-object split deals the Cornell objects to."""
+
+    generate_seed: int
+    object_folds: int
+
+    @classmethod
+    def from_params(cls, p: Params) -> CalibrationConfig:
+        c = p.section("calibration")
+        return cls(calibration_seed(p), c.get("object_folds", int, low=2))
+
+    def check_apart(self, tables: GenerateConfig, source: str) -> None:
+        """The calibration draw must not be the tables' benchmark."""
+        if self.generate_seed == tables.seed:
+            raise ConfigError(
+                f"{source}: calibration.generate_seed = {self.generate_seed} equals generate.seed: "
+                "the calibration must run on another draw of the benchmark than the tables', so "
+                "that it never trains on or scores the tables' images"
+            )
+
+
+def calibration_seed(p: Params) -> int:
+    """``calibration.generate_seed``: the generator seed of the calibration draw."""
+    return p.section("calibration").get("generate_seed", int, low=0)
+
+
+def calibration_draw(p: Params) -> CornellDraw:
+    """The calibration draw: the synthetic Cornell set and its held-out views as ``generate.*``
+    draws them, at ``calibration.generate_seed``."""
+    return CornellDraw.from_params(p, calibration_seed(p))
 
 
 def working_size(p: Params) -> int:

@@ -14,8 +14,11 @@ import numpy as np
 from fogl.cli import progress, run
 from fogl.config import DataConfig, Params, PrepareConfig
 from fogl.data.categories import OTHERS
-from fogl.data.prepare import prepare_cornell_folder, prepare_jacquard_folder
-from fogl.data.prepared import write_prepared
+from fogl.data.prepare import (
+    prepare_cornell_folder,
+    prepare_jacquard_folder,
+    write_prepared_folder,
+)
 from fogl.io import atomic_dir, write_json
 
 CORNELL_OUT = Path("data/prepared/cornell")
@@ -61,26 +64,8 @@ def main() -> None:
         (HELDOUT_OUT, heldout, data.heldout_dir, cfg.cornell_crop_px),
         (JACQUARD_OUT, jacquard, data.jacquard_dir, cfg.jacquard_crop_px),
     ):
-        if prepared is None:
-            continue
-        meta = {
-            "source": str(source),
-            "crop_px": crop,
-            "size_px": cfg.size_px,
-            "images": len(prepared["rgb"]),
-            "counts": prepared["counts"],
-        }
-        if "issues" in prepared:  # what the loader worked around, per file
-            meta["issues"] = prepared["issues"].counts()
-        with atomic_dir(out) as tmp:
-            write_prepared(
-                tmp,
-                prepared["rgb"],
-                prepared["depth"],
-                prepared["rectangles"],
-                prepared["index"],
-                meta,
-            )
+        if prepared is not None:
+            write_prepared_folder(out, prepared, source, crop, cfg.size_px)
     rects = np.array([len(r) for r in cornell["rectangles"]])
     n_heldout = 0 if heldout is None else len(heldout["rgb"])
     print(

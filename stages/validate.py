@@ -15,6 +15,7 @@ from pathlib import Path
 from fogl.cli import run
 from fogl.compute import pool_workers
 from fogl.config import (
+    CalibrationConfig,
     DataConfig,
     GenerateConfig,
     Params,
@@ -33,7 +34,8 @@ GENERATED = ("data/raw/synthetic-cornell", "data/raw/synthetic-jacquard")
 
 def read_params(p: Params) -> DataConfig:
     """What every stage's read_params reads (tests/test_pipeline_files.py checks the union)."""
-    GenerateConfig.from_params(p)
+    generate = GenerateConfig.from_params(p)
+    CalibrationConfig.from_params(p).check_apart(generate, p.source)
     PrepareConfig.from_params(p)
     PartitionConfig.from_params(p)
     non_iid_ratio(p)

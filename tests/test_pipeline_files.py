@@ -1,4 +1,5 @@
-"""dvc.yaml agrees with the library and params.yaml (cheap checks, no DVC run)."""
+"""dvc.yaml and studies/dvc.yaml agree with the library and params.yaml (cheap checks, no DVC
+run)."""
 
 import ast
 import re
@@ -11,7 +12,13 @@ from fogl.experiments.paper import sweep_groups
 
 ROOT = Path(__file__).resolve().parents[1]
 DVC = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+STUDIES = yaml.safe_load((ROOT / "studies" / "dvc.yaml").read_text())
 PARAMS = yaml.safe_load((ROOT / "params.yaml").read_text())
+# every stage of both files: the studies' named as DVC names them from the root
+STAGES = {
+    **{name: stage.get("do", stage) for name, stage in DVC["stages"].items()},
+    **{f"studies/dvc.yaml:{name}": stage for name, stage in STUDIES["stages"].items()},
+}
 
 
 def test_sweep_stages_match_the_library_groups():
@@ -23,18 +30,16 @@ def test_sweep_stages_match_the_library_groups():
 
 
 def test_stage_scripts_and_deps_exist():
-    for name, stage in DVC["stages"].items():
-        stage = stage.get("do", stage)
+    for name, stage in STAGES.items():
         script = stage["cmd"].split()[1]
         assert (ROOT / script).is_file(), (name, script)
         for dep in stage.get("deps", []):
-            if dep.startswith(("fogl/", "stages/")):
+            if dep.startswith(("fogl/", "stages/", "studies/")):
                 assert (ROOT / dep).exists(), (name, dep)
 
 
 def test_declared_params_exist():
-    for name, stage in DVC["stages"].items():
-        stage = stage.get("do", stage)
+    for name, stage in STAGES.items():
         for key in stage.get("params", []):
             node = PARAMS
             for part in key.split("."):
@@ -106,8 +111,32 @@ def import_closure(script: str) -> set[str]:
 
 
 def _stages():
+    yield from STAGES.items()
+
+
+def _outs(stages: dict) -> set[str]:
+    outs = set()
+    for stage in stages.values():
+        stage = stage.get("do", stage)
+        for kind in ("outs", "metrics", "plots"):
+            for o in stage.get(kind, []):
+                outs.add(o if isinstance(o, str) else next(iter(o)))
+    return outs
+
+
+def test_studies_run_from_the_root_and_never_with_the_default_repro():
+    """A studies stage runs with the repository root as its working directory (its paths and
+    params.yaml the root's); no stage of dvc.yaml depends on a study's output, so `dvc repro`
+    (dvc.yaml's stages and what they depend on) never runs a study; no output has two stages."""
+    for name, stage in STUDIES["stages"].items():
+        assert stage.get("wdir") == "..", name
+        assert stage["cmd"].split()[1].startswith("studies/stages/"), name
+    studies = _outs(STUDIES["stages"])
     for name, stage in DVC["stages"].items():
-        yield name, stage.get("do", stage)
+        deps = stage.get("do", stage).get("deps", [])
+        assert not [d for d in deps if d in studies or d.startswith("studies/")], name
+    assert not studies & _outs(DVC["stages"])
+    assert all(o.startswith(("data/calibration/", "reports/")) for o in studies)
 
 
 def _script(stage: dict) -> str:
@@ -166,12 +195,12 @@ def params_drift(stage: dict) -> list[str]:
     return problems
 
 
-@pytest.mark.parametrize("name", list(DVC["stages"]))
+@pytest.mark.parametrize("name", list(STAGES))
 def test_stage_deps_are_what_the_stage_runs(name):
     assert deps_drift(dict(_stages())[name]) == []
 
 
-@pytest.mark.parametrize("name", list(DVC["stages"]))
+@pytest.mark.parametrize("name", list(STAGES))
 def test_stage_params_are_what_the_stage_reads(name):
     assert params_drift(dict(_stages())[name]) == []
 

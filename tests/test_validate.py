@@ -44,11 +44,19 @@ def test_the_repositorys_params_are_valid(tmp_path):
         ("prepare.size_px", 30, "size"),
         ("fogl.step1_max_rounds", 6, "step1_max_rounds"),
         ("tracking.mlflow", "yes", "tracking.mlflow"),
+        ("calibration.generate_seed", -1, "calibration.generate_seed"),
+        ("calibration.object_folds", 1, "calibration.object_folds"),
     ],
 )
 def test_bad_values_name_their_key(tmp_path, key, value, message):
     with pytest.raises(ConfigError, match=message):
         validate.read_params(_params(tmp_path, **{key: value}))
+
+
+def test_the_calibration_draw_is_never_the_tables(tmp_path):
+    p = _params(tmp_path, **{"generate.seed": 3, "calibration.generate_seed": 3})
+    with pytest.raises(ConfigError, match=r"calibration.generate_seed = 3 equals generate.seed"):
+        validate.read_params(p)
 
 
 def test_missing_data_folder_names_its_param(tmp_path):

@@ -4,10 +4,11 @@ written to reports/transfer.md and reports/figures/transfer_matrix.png.
 
     python tools/transfer_check.py
 
-Each r = 1.0 robot (one category) trains alone from the seeded start for the cells' whole budget
-(train.rounds x train.local_epochs epochs in one run of local_train, at the first round's
-learning rate), and is scored on every category's test images
-(fogl.experiments.transfer.transfer_matrix).
+Each r = 1.0 robot (one category) trains alone from the seeded start with the cells' schedule
+(train.rounds rounds of train.local_epochs epochs, the learning rate decayed every round, as the
+local Ensemble's robots), and is scored on every category's test images
+(fogl.experiments.transfer.transfer_matrix). The test split holds views of the very instances the
+robots trained on; the calibration study (studies/dvc.yaml) scores unseen objects instead.
 """
 
 from __future__ import annotations
@@ -42,10 +43,8 @@ def main() -> None:
     settings, env = run.settings, run.env
     categories = [data.cornell.index[int(row)]["category"] for row in env.test.rows]
     epochs = settings.rounds * settings.train.epochs
-    bar = lambda xs: tqdm(xs, desc="transfer", unit="robot")  # noqa: E731
-    matrix, names = transfer_matrix(
-        env.model, env.robots, run.start, env.test, categories, epochs, progress=bar
-    )
+    bar = lambda xs: tqdm(xs, desc="transfer", unit="round")  # noqa: E731
+    matrix, names = transfer_matrix(env, run.start, categories, settings.rounds, progress=bar)
     diag, off = summary(matrix)
     per_test = [sum(c == n for c in categories) for n in names]
     transfer_heatmap(
@@ -55,7 +54,8 @@ def main() -> None:
         "# Cross-category transfer of the synthetic benchmark",
         "",
         f"Command: `python tools/transfer_check.py` (default params: {epochs} epochs = "
-        f"train.rounds x train.local_epochs, train.precision = {settings.train.precision}). "
+        f"train.rounds x train.local_epochs, the learning rate x {settings.train.lr_decay:g} "
+        f"every round, train.precision = {settings.train.precision}). "
         "Row: the model of the robot holding only that category at r = 1.0; column: that "
         f"category's test images ({min(per_test)}-{max(per_test)} each). Grasp accuracy (%).",
         "",

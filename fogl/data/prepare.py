@@ -1,5 +1,6 @@
 """The prepare step: read a Cornell- or Jacquard-layout folder with the real loaders, recategorise,
-crop and resize, and return arrays for :func:`fogl.data.prepared.write_prepared`."""
+crop and resize, and return arrays for :func:`fogl.data.prepared.write_prepared`
+(:func:`write_prepared_folder` writes them with their meta.json)."""
 
 from __future__ import annotations
 
@@ -7,11 +8,12 @@ from collections import Counter
 from pathlib import Path
 
 from ..errors import DataError
+from ..io import atomic_dir
 from .categories import load_category_map, recategorise
 from .cornell import UNKNOWN_IMAGE, index_cornell, read_cornell_image, read_object_names
 from .issues import DataIssues
 from .jacquard import FRAME_PX, index_jacquard, read_jacquard_image
-from .prepared import prepare_image
+from .prepared import prepare_image, write_prepared
 
 
 def prepare_cornell_folder(
@@ -100,3 +102,30 @@ def prepare_jacquard_folder(
         )
     out["counts"] = {"jacquard": len(scenes)}
     return out
+
+
+def write_prepared_folder(
+    out_dir: str | Path, prepared: dict, source: str | Path, crop_px: int, size_px: int
+) -> None:
+    """Write one prepared dataset (the dict :func:`prepare_cornell_folder` or
+    :func:`prepare_jacquard_folder` returns) into ``out_dir``, replacing it only once written,
+    with its meta.json: the source folder, crop and working size, image count, images per
+    category and what the loader worked around, per file."""
+    meta = {
+        "source": str(source),
+        "crop_px": crop_px,
+        "size_px": size_px,
+        "images": len(prepared["rgb"]),
+        "counts": prepared["counts"],
+    }
+    if "issues" in prepared:
+        meta["issues"] = prepared["issues"].counts()
+    with atomic_dir(out_dir) as tmp:
+        write_prepared(
+            tmp,
+            prepared["rgb"],
+            prepared["depth"],
+            prepared["rectangles"],
+            prepared["index"],
+            meta,
+        )

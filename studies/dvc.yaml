@@ -1,0 +1,132 @@
+# The studies the docs quote and the benchmark's choices rest on, apart from the tables:
+# `dvc repro studies/dvc.yaml` runs them (one: `dvc repro studies/dvc.yaml:calibration`); the
+# default `dvc repro` does not, and `dvc status` shows when one is stale. Every stage runs from
+# the repository root (wdir: ..), so its paths and params.yaml are the root's. As in dvc.yaml,
+# deps list exactly the fogl/ modules each stage script runs and params exactly the keys its
+# read_params() reads; tests/test_pipeline_files.py checks both against the code.
+stages:
+  # ---------------------------------------------------------------- the calibration draw
+  # The synthetic benchmark drawn with calibration.generate_seed (never generate.seed), generated
+  # and prepared as the generate and prepare stages do for the tables.
+  calibration_generate:
+    wdir: ..
+    cmd: python studies/stages/calibration_generate.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
+      - fogl/data/cornell.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/images.py
+      - fogl/data/issues.py
+      - fogl/data/jacquard.py
+      - fogl/data/synthetic
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - studies/stages/calibration_generate.py
+      - results/validated.txt
+    params:
+      - calibration.generate_seed
+      - generate.cornell_views_per_object
+      - generate.heldout_views_per_object
+      - generate.workers
+    outs:
+      - data/calibration/raw/synthetic-cornell
+
+  calibration_prepare:
+    wdir: ..
+    cmd: python studies/stages/calibration_prepare.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/categories.py
+      - fogl/data/cornell.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/images.py
+      - fogl/data/issues.py
+      - fogl/data/jacquard.py
+      - fogl/data/prepare.py
+      - fogl/data/prepared.py
+      - fogl/errors.py
+      - fogl/grasp
+      - fogl/io.py
+      - studies/stages/calibration_prepare.py
+      - results/validated.txt
+      - data/calibration/raw/synthetic-cornell
+    params:
+      - data.category_map
+      - prepare
+    outs:
+      - data/calibration/prepared/cornell
+      - data/calibration/prepared/cornell-heldout
+
+  # ---------------------------------------------------------------- the calibration report
+  calibration:
+    wdir: ..
+    cmd: python studies/stages/calibration.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/compute.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/data/views.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
+      - fogl/experiments/calibration.py
+      - fogl/experiments/pool.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/experiments/transfer.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/figures.py
+      - fogl/reporting/intervals.py
+      - fogl/reporting/measurement.py
+      - fogl/studies
+      - studies/stages/calibration.py
+      - results/validated.txt
+      - data/calibration/prepared/cornell
+      - data/calibration/prepared/cornell-heldout
+    params:
+      - seeds
+      - prepare.size_px
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute
+      - calibration
+    metrics:
+      - reports/calibration.json:
+          cache: false
+    outs:
+      - reports/calibration.md:
+          cache: false
+      - reports/figures/calibration_transfer.png:
+          cache: false
