@@ -17,7 +17,7 @@ from fogl.data.synthetic import (
     write_cornell_plans,
     write_synthetic_jacquard,
 )
-from fogl.data.synthetic.grasps import union
+from fogl.data.synthetic.categories import build_instance
 from fogl.grasp import rectangles_to_grasps
 
 PLAN = default_cornell_plan(seed=0, views_per_object=4)
@@ -154,17 +154,61 @@ def test_heldout_views_are_new_views_of_the_same_instances(tmp_path):
     assert DataConfig(tmp_path / "heldout", tmp_path, None, "perfect").heldout_dir is None
 
 
-def test_union_keeps_every_part_in_turn():
-    # two parts with 5 and 2 candidate grasps: 4-8 are kept, taking the parts in turn, so both
-    # of the second part's are always in (k >= 4) and the first part fills the rest
-    def part(name, n):
-        return lambda rng, values: [(name, i) for i in range(n)]
+# Where each category is grasped, in its object's own frame (x along its main axis, lengths in
+# object lengths): the convention its annotators share, and what docs/data.md grounds. Look-alike
+# categories differ on purpose: the flat rectangles box, sponge and lock are grasped end to end
+# (the opening along x), snack and electronics across; the long objects at different ends.
+ALONG, ACROSS = 0.0, np.pi / 2
+ORIENTATION = {
+    "box": ALONG,
+    "sponge": ALONG,
+    "lock": ALONG,
+    "snack": ACROSS,
+    "electronics": ACROSS,
+    "bottle": ACROSS,
+    "cooking": ACROSS,
+    "toothbrush": ACROSS,
+    "toothpaste": ACROSS,
+    "tools": ACROSS,
+    "shoes": ACROSS,
+}
+# (lowest, highest) grasp centre along x, as a fraction of the object's extent along x
+PLACE = {
+    "bottle": (0.3, 0.5),  # the neck, below the cap
+    "toothpaste": (-0.5, -0.25),  # the crimped end, away from the cap
+    "toothbrush": (-0.5, -0.15),  # the handle end
+    "cooking": (-0.5, 0.0),  # the handle, away from the head
+    "tools": (-0.5, -0.05),  # the handle
+    "shoes": (-0.5, -0.15),  # the heel
+}
 
-    sizes = set()
-    for seed in range(30):
-        kept = union(part("a", 5), part("b", 2))(np.random.default_rng(seed), {})
-        names = [k[0] for k in kept]
-        assert names.count("b") == 2 and 4 <= len(kept) <= 7
-        assert len(set(kept)) == len(kept)  # no grasp twice
-        sizes.add(len(kept))
-    assert sizes == {4, 5, 6, 7}
+
+def _x_range(model) -> tuple[float, float]:
+    """The object's extent along its own x axis (px), over all its parts."""
+    lo, hi = [], []
+    for p in model.parts:
+        if p.kind == "poly":
+            lo.append(p.points[:, 0].min())
+            hi.append(p.points[:, 0].max())
+        else:
+            lo.append(p.cx - p.a)
+            hi.append(p.cx + p.a)
+    return min(lo), max(hi)
+
+
+@pytest.mark.parametrize("plan", one_per_category(), ids=lambda p: p.category)
+def test_each_category_has_one_grasp_convention(plan):
+    """Every instance of a category is grasped the same way: the same orientation in its own
+    frame and, for long objects, the same end."""
+    for seed in range(5):
+        model = build_instance(plan.category, plan.object_name, np.random.default_rng(seed))
+        g = np.array(model.grasps)
+        assert len(g) >= 3
+        if plan.category in ORIENTATION:
+            turn = np.abs(((g[:, 2] - ORIENTATION[plan.category]) + np.pi / 2) % np.pi - np.pi / 2)
+            assert turn.max() < 0.35, (plan.category, turn)  # within 20 degrees of its convention
+        if plan.category in PLACE:
+            x0, x1 = _x_range(model)
+            lo, hi = PLACE[plan.category]
+            rel = (g[:, 0] - (x0 + x1) / 2) / (x1 - x0)
+            assert (rel >= lo).all() and (rel <= hi).all(), (plan.category, rel)

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .grasps import Across, AcrossBar, Along, Rim, Through, grasp, n_grasps, opening, union
+from .grasps import Across, AcrossBar, Along, Rim, Through, grasp, n_grasps, opening
 from .shapes import (
     ObjectModel,
     Recipe,
@@ -73,10 +73,8 @@ BOTTLE = Recipe(
         rect(0.41 * v.L, 0, 0.08 * v.L, 0.2 * v.W, v.body, v.h * 0.75, "round"),  # neck
         rect(0.49 * v.L, 0, 0.035 * v.L, 0.26 * v.W, v.cap, v.h * 0.78, "round"),
     ],
-    # across the body or the neck, never at the cap
-    grasps=union(
-        Across(-0.4 * v.L, 0.12 * v.L, width=v.W), Across(0.34 * v.L, 0.47 * v.L, width=0.4 * v.W)
-    ),
+    # by the neck, below the cap
+    grasps=Across(0.34 * v.L, 0.47 * v.L, width=0.4 * v.W),
 )
 
 BOX = Recipe(
@@ -92,10 +90,8 @@ BOX = Recipe(
         rect(0, 0, v.L / 2, v.W / 2, v.c, v.h),
         rect(v.label_x * v.L, 0, 0.25 * v.L, 0.3 * v.W, v.label, v.h),
     ],
-    # end to end along its length, or across its width
-    grasps=union(
-        Along(-0.3 * v.W, 0.3 * v.W, length=v.L), Across(-0.3 * v.L, 0.3 * v.L, width=v.W)
-    ),
+    # end to end along its length, the jaws on its two end faces
+    grasps=Along(-0.3 * v.W, 0.3 * v.W, length=v.L),
     symmetric=True,
 )
 
@@ -141,8 +137,8 @@ CUP = Recipe(
         ellipse(0, 0, v.R - v.t, v.R - v.t, v.inside, v.h * 0.25),
         ring(0, 0, v.R, v.R - v.t, v.c, v.h),
     ],
-    # on the rim, or around the body (the handle is no grasp)
-    grasps=union(Rim(v.R - v.t / 2), Through(2 * v.R, margin=(1.1, 1.25), jitter=2.0)),
+    # on the rim, one jaw inside (the handle is no grasp)
+    grasps=Rim(v.R - v.t / 2),
 )
 CUP_HANDLE = ring(v.R + 9, 0, 15, 8, v.c, v.h * 0.8)
 CUP_HANDLE_ODDS = 0.3  # of a cup or bowl other than a mug (mugs always have one)
@@ -222,10 +218,8 @@ SNACK = Recipe(
         rect(-v.L / 2 + 4, 0, 5, v.W / 2 + 2, v.crimp, v.h * 0.3),
         rect(v.L / 2 - 4, 0, 5, v.W / 2 + 2, v.crimp, v.h * 0.3),
     ],
-    # pinched at the crimped ends, along its length, or across it
-    grasps=union(
-        Along(-0.25 * v.W, 0.25 * v.W, length=v.L), Across(-0.3 * v.L, 0.3 * v.L, width=v.W)
-    ),
+    # across the bag, the jaws on its two long sides
+    grasps=Across(-0.3 * v.L, 0.3 * v.L, width=v.W),
     symmetric=True,
 )
 
@@ -241,11 +235,8 @@ SPONGE = Recipe(
         rect(0, 0, v.L / 2, v.W / 2, v.top, v.h),
         rect(-0.3 * v.L, 0, 0.2 * v.L, v.W / 2, v.pad, v.h * 1.05),
     ],
-    # squeezed lengthwise (the opening spans the sponge's length) or across its width
-    grasps=union(
-        Along(-0.3 * v.W, 0.3 * v.W, length=v.L, jitter=2, turn=0.05, margin=(1.1, 1.2)),
-        Across(-0.3 * v.L, 0.3 * v.L, width=v.W),
-    ),
+    # squeezed lengthwise: the opening spans the sponge's length
+    grasps=Along(-0.3 * v.W, 0.3 * v.W, length=v.L, jitter=2, turn=0.05, margin=(1.1, 1.2)),
     symmetric=True,
 )
 
@@ -290,7 +281,8 @@ TOOTHPASTE = Recipe(
         rect(-0.1 * v.L, 0, 0.15 * v.L, 0.3 * v.W, v.label, v.h, "round"),
         rect(0.46 * v.L, 0, 0.06 * v.L, 0.3 * v.W, v.cap, v.h * 1.1, "round"),
     ],
-    grasps=Across(-0.1 * v.L, 0.3 * v.L, width=0.8 * v.W),
+    # at the flat crimped end, away from the cap
+    grasps=Across(-0.48 * v.L, -0.3 * v.L, width=1.1 * v.W),
 )
 
 CAN = Recipe(
@@ -332,8 +324,8 @@ CAP = Recipe(
         ),
         ellipse(0, 0, v.R, v.R, v.c, v.h, "dome"),
     ],
-    # by the visor, or squeezing the (soft) crown across
-    grasps=union(visor_grasps, Through(2 * v.R, margin=(1.05, 1.15), jitter=2.0)),
+    # by the visor
+    grasps=visor_grasps,
 )
 # A straw hat: a crown on a wide brim, grasped on the brim all around.
 STRAW_HAT = replace(
@@ -359,10 +351,8 @@ ELECTRONICS = Recipe(
         rect(-0.12 * v.L, 0, 0.3 * v.L, 0.38 * v.W, v.screen, v.h * 1.02),
         ellipse(0.33 * v.L, 0, 0.07 * v.L, 0.07 * v.L, v.button, v.h * 1.04),
     ],
-    # held end to end along its length, or across its width
-    grasps=union(
-        Along(-0.3 * v.W, 0.3 * v.W, length=v.L), Across(-0.3 * v.L, 0.3 * v.L, width=v.W)
-    ),
+    # across its width, as a hand holds a phone or a remote
+    grasps=Across(-0.3 * v.L, 0.3 * v.L, width=v.W),
 )
 
 
@@ -398,12 +388,8 @@ GLASSES = Recipe(
         )
     ]
     + [rect(0, -v.R * 0.2, 7, 3.5, v.frame, v.h)],  # bridge
-    # at the bridge, or across either rim (top to bottom)
-    grasps=union(
-        bridge_grasps,
-        Across(-1.5 * v.R - 6, -0.5 * v.R - 6, width=2 * v.R + 6),
-        Across(0.5 * v.R + 6, 1.5 * v.R + 6, width=2 * v.R + 6),
-    ),
+    # at the bridge
+    grasps=bridge_grasps,
 )
 GOGGLES = replace(GLASSES, draws={**GLASSES.draws, "lens": palette((60, 110, 150), 15)})
 
@@ -436,10 +422,8 @@ LOCK = Recipe(
         rect(0, 0, v.hl, v.hw, v.body, v.h),
         ellipse(v.hl * 0.3, 0, 3, 3, (60, 60, 60), v.h * 1.01),  # keyhole
     ],
-    # squeezed from the shackle side to the bottom, along the body, or across it
-    grasps=union(
-        Along(-0.4 * v.hw, 0.4 * v.hw, length=2 * v.hl), Across(-0.6 * v.hl, 0.6 * v.hl, 2 * v.hw)
-    ),
+    # squeezed from the shackle side to the bottom, along the body
+    grasps=Along(-0.4 * v.hw, 0.4 * v.hw, length=2 * v.hl),
 )
 
 PEN = Recipe(
@@ -477,8 +461,8 @@ SHOE = Recipe(
         ellipse(-0.02 * v.L, 0, 0.44 * v.L, 0.42 * v.W, v.c, v.upper_h, "dome"),
         ellipse(-0.28 * v.L, 0, 0.13 * v.L, 0.25 * v.W, shade(v.c, 0.35), 0.05),  # opening
     ],
-    # across the foot, anywhere from the heel to the toe box
-    grasps=Across(-0.42 * v.L, 0.3 * v.L, width=0.85 * v.W),
+    # across the heel
+    grasps=Across(-0.44 * v.L, -0.22 * v.L, width=0.85 * v.W),
 )
 FLIP_FLOP = replace(
     SHOE,
@@ -498,11 +482,8 @@ TAPE = Recipe(
         h=uniform(0.03, 0.05),
     ),
     parts=[ring(0, 0, v.R, v.r, v.c, v.h), ring(0, 0, v.r + 3, v.r, shade(v.c, 0.6), v.h * 1.01)],
-    # on the wall, or around the whole roll
-    grasps=union(
-        Rim((v.R + v.r) / 2, opening_range=(v.R - v.r + 22, v.R - v.r + 32)),
-        Through(2 * v.R, margin=(1.1, 1.25), jitter=2.0),
-    ),
+    # on the wall, one jaw inside the roll
+    grasps=Rim((v.R + v.r) / 2, opening_range=(v.R - v.r + 22, v.R - v.r + 32)),
     symmetric=True,
 )
 

@@ -33,11 +33,6 @@ def n_grasps(rng) -> int:
     return int(rng.integers(3, 7))
 
 
-def n_union_grasps(rng) -> int:
-    # Cornell marks about 5.8 positives per image, on every graspable part of the object
-    return int(rng.integers(4, 9))
-
-
 def n_rim_grasps(rng) -> int:
     # rims are grasped anywhere around: more positives, so the valid region is a near-continuous
     # ring
@@ -156,26 +151,3 @@ class AcrossBar:
             )
             for t in positions(rng, -0.35 * length, 0.35 * length, n_grasps(rng))
         ]
-
-
-@dataclass(frozen=True)
-class Union:
-    """Every graspable part of one object (a box across and along, a cup on the rim and around
-    its body): each rule draws its grasps, and they are kept a part at a time, in turn, until the
-    image has :func:`n_union_grasps` of them, so every part is marked."""
-
-    rules: tuple
-
-    def __call__(self, rng, values) -> list[tuple]:
-        families = [rule(rng, values) for rule in self.rules]
-        families = [[f[i] for i in rng.permutation(len(f))] for f in families]
-        k, kept = n_union_grasps(rng), []
-        while len(kept) < k and any(families):
-            for family in families:
-                if family and len(kept) < k:
-                    kept.append(family.pop())
-        return kept
-
-
-def union(*rules) -> Union:
-    return Union(tuple(rules))
