@@ -138,8 +138,9 @@ def main() -> None:
     claims = [
         json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, args.after)
     ]
-    held = [sum(c["holds_in_ours"] for c in cl) for cl in claims]
-    changed = [a["claim"] for a, b in zip(*claims) if a["holds_in_ours"] != b["holds_in_ours"]]
+    claims = [[c for c in cl if not c.get("aa_check")] for cl in claims]  # the claim rows
+    held = [sum(c["verdict"] == "holds" for c in cl) for cl in claims]
+    changed = [a["claim"] for a, b in zip(*claims) if a["verdict"] != b["verdict"]]
     lines += [
         "",
         f"Paper claims that hold in ours: {held[0]} of {len(claims[0])} before, "
