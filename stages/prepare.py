@@ -13,13 +13,7 @@ import numpy as np
 
 from fogl.cli import progress, run
 from fogl.config import DataConfig, Params, PrepareConfig
-from fogl.data.categories import OTHERS
-from fogl.data.prepare import (
-    prepare_cornell_folder,
-    prepare_jacquard_folder,
-    write_prepared_folder,
-)
-from fogl.io import atomic_dir, write_json
+from fogl.data.prepare import prepare_datasets
 
 CORNELL_OUT = Path("data/prepared/cornell")
 HELDOUT_OUT = Path("data/prepared/cornell-heldout")
@@ -32,40 +26,9 @@ def read_params(p: Params) -> tuple[DataConfig, PrepareConfig]:
 
 def main() -> None:
     data, cfg = read_params(Params.load())
-    cornell = prepare_cornell_folder(
-        data.cornell_dir,
-        cfg.cornell_crop_px,
-        cfg.size_px,
-        data.category_map,
-        progress("prepare cornell", "img"),
+    cornell, heldout, jacquard = prepare_datasets(
+        data, cfg, CORNELL_OUT, HELDOUT_OUT, JACQUARD_OUT, progress
     )
-    heldout = None
-    if data.heldout_dir is not None:
-        heldout = prepare_cornell_folder(
-            data.heldout_dir,
-            cfg.cornell_crop_px,
-            cfg.size_px,
-            data.category_map,
-            progress("prepare held-out", "img"),
-            skip_categories=OTHERS,  # scored with the test split, which has no "others"
-        )
-    jacquard = prepare_jacquard_folder(
-        data.jacquard_dir,
-        cfg.jacquard_crop_px,
-        cfg.size_px,
-        data.jacquard_depth,
-        progress("prepare jacquard", "img"),
-    )
-    if heldout is None:
-        with atomic_dir(HELDOUT_OUT) as tmp:
-            write_json(tmp / "meta.json", {"source": "", "images": 0})
-    for out, prepared, source, crop in (
-        (CORNELL_OUT, cornell, data.cornell_dir, cfg.cornell_crop_px),
-        (HELDOUT_OUT, heldout, data.heldout_dir, cfg.cornell_crop_px),
-        (JACQUARD_OUT, jacquard, data.jacquard_dir, cfg.jacquard_crop_px),
-    ):
-        if prepared is not None:
-            write_prepared_folder(out, prepared, source, crop, cfg.size_px)
     rects = np.array([len(r) for r in cornell["rectangles"]])
     n_heldout = 0 if heldout is None else len(heldout["rgb"])
     print(

@@ -8,8 +8,8 @@ from collections import Counter
 from pathlib import Path
 
 from ..errors import DataError
-from ..io import atomic_dir
-from .categories import load_category_map, recategorise
+from ..io import atomic_dir, write_json
+from .categories import OTHERS, load_category_map, recategorise
 from .cornell import UNKNOWN_IMAGE, index_cornell, read_cornell_image, read_object_names
 from .issues import DataIssues
 from .jacquard import FRAME_PX, index_jacquard, read_jacquard_image
@@ -129,3 +129,53 @@ def write_prepared_folder(
             prepared["index"],
             meta,
         )
+
+
+def prepare_datasets(
+    data, cfg, cornell_out: Path, heldout_out: Path, jacquard_out: Path, progress=None
+) -> tuple[dict, dict | None, dict]:
+    """The prepare stage's work for a :class:`~fogl.config.DataConfig` and
+    :class:`~fogl.config.PrepareConfig`: the Cornell folder, its held-out views (a meta.json with
+    ``"images": 0`` where the folder has none; the ``others`` categories left out, as the
+    held-out views are scored with the test split, which has none) and the Jacquard folder,
+    each written to its folder. Returns the three prepared dicts (``None`` for absent held-out
+    views). ``progress(desc, unit)`` gives each pass its progress wrapper."""
+
+    def bar(desc):
+        return progress(desc, "img") if progress else None
+
+    cornell = prepare_cornell_folder(
+        data.cornell_dir,
+        cfg.cornell_crop_px,
+        cfg.size_px,
+        data.category_map,
+        bar("prepare cornell"),
+    )
+    heldout = None
+    if data.heldout_dir is not None:
+        heldout = prepare_cornell_folder(
+            data.heldout_dir,
+            cfg.cornell_crop_px,
+            cfg.size_px,
+            data.category_map,
+            bar("prepare held-out"),
+            skip_categories=OTHERS,
+        )
+    jacquard = prepare_jacquard_folder(
+        data.jacquard_dir,
+        cfg.jacquard_crop_px,
+        cfg.size_px,
+        data.jacquard_depth,
+        bar("prepare jacquard"),
+    )
+    if heldout is None:
+        with atomic_dir(heldout_out) as tmp:
+            write_json(tmp / "meta.json", {"source": "", "images": 0})
+    for out, prepared, source, crop in (
+        (cornell_out, cornell, data.cornell_dir, cfg.cornell_crop_px),
+        (heldout_out, heldout, data.heldout_dir, cfg.cornell_crop_px),
+        (jacquard_out, jacquard, data.jacquard_dir, cfg.jacquard_crop_px),
+    ):
+        if prepared is not None:
+            write_prepared_folder(out, prepared, source, crop, cfg.size_px)
+    return cornell, heldout, jacquard
