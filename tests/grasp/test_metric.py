@@ -1,12 +1,20 @@
-"""Known-answer tests for the Cornell rectangle metric (hand-computed values)."""
+"""Known-answer tests for the Cornell rectangle metric (hand-computed values), and the batch
+metric against the per-image one on random batches."""
 
 import math
 
 import numpy as np
 import pytest
 
-from fogl.grasp import grasp_accuracy, grasp_correct, grasps_to_rectangles, rectangle_iou
-from fogl.grasp.metric import correct_flags
+from fogl.grasp import (
+    grasp_accuracy,
+    grasp_correct,
+    grasps_to_rectangles,
+    metric,
+    rectangle_iou,
+    rectangles_to_grasps,
+)
+from fogl.grasp.metric import _correct_flags_per_image, correct_flags
 
 
 def box(x0, y0, x1, y1):
@@ -162,3 +170,161 @@ class TestGraspCorrect:
         gt = box(0, 0, 4, 2)
         padded = np.stack([gt, np.full((4, 2), np.nan)])
         assert grasp_accuracy(gt[None], [padded]) == 100.0
+
+
+class TestBatchMatchesPerImage:
+    """``correct_flags`` scores a batch with array operations; it must give the flags of
+    ``_correct_against`` image by image (``_correct_flags_per_image``) on every input."""
+
+    @staticmethod
+    def random_batch(rng, n, rotated_exact=False):
+        """``(n, 4, 2)`` predictions and their ground truths, as one ``(n, 8, 4, 2)`` NaN-padded
+        float32 array (the stored layout) and as a list of float64 ``(K_i, 4, 2)`` arrays.
+
+        Predictions are drawn near a ground truth, at an angle difference of 30 degrees give or
+        take the tolerance, at an IoU of 0.25 give or take the tolerance, anywhere, as a copy of a
+        ground truth, or non-finite; some images have no finite ground truth, some rows are
+        partly NaN, some ground truths are degenerate.
+        """
+        g_max = 8
+        stored = np.full((n, g_max, 4, 2), np.nan, dtype=np.float32)
+        listed, preds = [], np.empty((n, 4, 2))
+        limit = 30.0 - metric.ANGLE_TOLERANCE_DEG
+        angle_edges = [30.0, limit, limit - 1e-10, limit + 1e-10, limit - 1e-8, limit + 1e-8]
+        iou_limit = 0.25 + metric.IOU_TOLERANCE
+        iou_edges = [0.25, iou_limit, iou_limit - 1e-13, iou_limit + 1e-13, iou_limit + 1e-10]
+        for i in range(n):
+            k = int(rng.integers(0, g_max + 1))
+            centre = rng.uniform(10, 200, 2)
+            grasps = np.column_stack(
+                [
+                    centre[0] + rng.normal(0, 5, k),
+                    centre[1] + rng.normal(0, 5, k),
+                    rng.uniform(-np.pi / 2, np.pi / 2, k),
+                    rng.uniform(10, 60, k),
+                    rng.uniform(5, 30, k),
+                ]
+            )
+            if rng.random() < 0.5:  # annotated rectangles are not exact rectangles
+                gts = grasps_to_rectangles(grasps) + rng.normal(0, 0.5, (k, 4, 2))
+            else:  # axis-aligned boxes with integer corners, exact in float32
+                x0, y0 = np.round(centre + rng.normal(0, 5, (k, 2))).T
+                w, h = rng.integers(4, 40, (2, k))
+                gts = np.array([box(*c) for c in zip(x0, y0, x0 + w, y0 + h)]).reshape(-1, 4, 2)
+            if rotated_exact:  # float64 rectangles, exact up to rounding, at any angle
+                gts = grasps_to_rectangles(grasps).reshape(-1, 4, 2)
+            if k and rng.random() < 0.1:  # degenerate ground truth: all corners on one line
+                gts[0] = np.linspace(gts[0, 0], gts[0, 2], 4)
+            if k and rng.random() < 0.1:  # a partly NaN row is ignored
+                gts[rng.integers(k), rng.integers(4), rng.integers(2)] = np.nan
+            stored[i, :k] = gts
+            listed.append(gts)
+            case = rng.integers(7) if k else 3
+            j = int(rng.integers(max(k, 1)))
+            if case == 0:  # near a ground truth
+                g = rectangles_to_grasps(gts[j]) + rng.normal(0, [3, 3, 0.3, 2, 1])
+            elif case == 1:  # the angle difference right at the threshold, IoU well above
+                g = rectangles_to_grasps(gts[j])
+                g[2] += math.radians(rng.choice([-1, 1]) * rng.choice(angle_edges))
+            elif case == 2:  # shifted along the opening so that IoU = (L - s) / (L + s) = q
+                g = rectangles_to_grasps(gts[j])
+                q = rng.choice(iou_edges)
+                shift = g[3] * (1 - q) / (1 + q)
+                pred = gts[j] + shift * np.array([math.cos(g[2]), math.sin(g[2])])
+            elif case == 3:  # anywhere
+                g = np.array([*rng.uniform(0, 220, 2), rng.uniform(-2, 2), *rng.uniform(4, 60, 2)])
+            elif case == 4:  # a ground truth itself, half-turned
+                pred = np.roll(gts[j], 2, axis=0)
+            elif case == 5:  # a non-finite prediction
+                g = np.array([np.nan, 50, 0, 10, 5]) if rng.random() < 0.5 else None
+                pred = grasps_to_rectangles(g) if g is not None else np.full((4, 2), np.inf)
+            else:  # a decoded-style prediction: jaw = half the opening
+                g = rectangles_to_grasps(gts[j]) + rng.normal(0, [2, 2, 0.2, 3, 0])
+                g[4] = 0.5 * g[3]
+            if case in (0, 1, 3, 6):
+                pred = grasps_to_rectangles(g)
+            preds[i] = pred
+        return preds, stored, listed
+
+    @pytest.mark.parametrize("seed", range(12))
+    def test_random_batches(self, seed):
+        rng = np.random.default_rng(seed)
+        preds, stored, listed = self.random_batch(rng, 120, rotated_exact=seed % 3 == 2)
+        reference = _correct_flags_per_image(preds, listed)
+        assert 0 < reference.sum() < len(reference)
+        assert np.array_equal(correct_flags(preds, listed), reference)
+        # The float32 layout holds other ground truths: compare each with its own reference.
+        assert np.array_equal(correct_flags(preds, stored), _correct_flags_per_image(preds, stored))
+
+    @pytest.mark.parametrize("seed", range(4))
+    def test_other_thresholds(self, seed):
+        rng = np.random.default_rng(100 + seed)
+        preds, stored, _ = self.random_batch(rng, 80)
+        angle, iou = rng.uniform(5, 60), rng.uniform(0.05, 0.8)
+        assert np.array_equal(
+            correct_flags(preds, stored, angle, iou),
+            _correct_flags_per_image(preds, stored, angle, iou),
+        )
+
+    def test_edge_cases_take_the_per_image_paths(self, monkeypatch):
+        """Near-threshold angles and IoUs are scored by the per-image code (the batch cannot
+        rule out a different rounding there); check that the cases above reach both paths."""
+        calls = {"_correct_against": 0, "rectangle_iou": 0}
+        for name in calls:
+            original = getattr(metric, name)
+
+            def counted(*args, _name=name, _original=original):
+                calls[_name] += 1
+                return _original(*args)
+
+            monkeypatch.setattr(metric, name, counted)
+        rng = np.random.default_rng(7)
+        preds, _, listed = self.random_batch(rng, 300, rotated_exact=True)
+        metric.correct_flags(preds, listed)
+        assert calls["_correct_against"] > 0
+        assert calls["rectangle_iou"] > 0
+
+    def test_stored_layout_and_empty_images(self):
+        gt = box(0, 0, 4, 2)
+        stored = np.full((4, 3, 4, 2), np.nan, dtype=np.float32)
+        stored[0, 0] = gt
+        stored[2, 1] = gt  # a padded row before the positive
+        stored[3, 0] = gt
+        preds = np.stack([gt, gt, gt, np.full((4, 2), np.nan)])
+        assert correct_flags(preds, stored).tolist() == [True, False, True, False]
+        assert correct_flags(preds, list(stored)).tolist() == [True, False, True, False]
+        assert correct_flags(np.zeros((0, 4, 2)), []).tolist() == []
+
+    def test_batch_clip_is_the_scalar_clip_bit_for_bit(self):
+        rng = np.random.default_rng(11)
+        p = 400
+        shapes = np.column_stack(
+            [
+                rng.uniform(90, 110, (p, 2)),
+                rng.uniform(-2, 2, p),
+                rng.uniform(2, 60, (p, 2)),
+            ]
+        )
+        a = grasps_to_rectangles(shapes)
+        b = grasps_to_rectangles(np.roll(shapes, 1, axis=0)) + rng.normal(0, 1, (p, 4, 2))
+        clipper = np.stack([q if metric._signed_area(q) > 0 else q[::-1] for q in b])
+        x, y, count = metric._clip_convex_batch(a, clipper)
+        for k in range(p):
+            scalar = metric._clip_convex(a[k], clipper[k])
+            batch = np.column_stack([x[k, : count[k]], y[k, : count[k]]])
+            assert scalar.shape == batch.shape
+            assert np.array_equal(scalar, batch)
+        limit = 0.25 + metric.IOU_TOLERANCE
+        passed, undecided = metric._iou_above_batch(a, b, limit)
+        scalar = np.array([rectangle_iou(a[k], b[k]) > limit for k in range(p)])
+        assert np.array_equal(passed[~undecided], scalar[~undecided])
+        assert 0 < scalar.sum() < p
+
+    def test_iou_within_rounding_of_the_limit_is_left_to_the_scalar_clip(self):
+        gt = box(0, 0, 4, 1)
+        limit = 0.25 + metric.IOU_TOLERANCE
+        shift = 4 * (1 - limit) / (1 + limit)  # IoU = (4 - s) / (4 + s) = limit, up to rounding
+        a = np.stack([box(shift, 0, 4 + shift, 1), box(2.3, 0, 6.3, 1), box(2.5, 0, 6.5, 1)])
+        passed, undecided = metric._iou_above_batch(a, np.stack([gt] * 3), limit)
+        assert undecided.tolist() == [True, False, False]
+        assert passed.tolist() == [False, True, False]
