@@ -1,9 +1,11 @@
 # The studies the docs quote and the benchmark's choices rest on, apart from the tables:
 # `dvc repro studies/dvc.yaml` runs them (one: `dvc repro studies/dvc.yaml:calibration`); the
-# default `dvc repro` does not, and `dvc status` shows when one is stale. Every stage runs from
-# the repository root (wdir: ..), so its paths and params.yaml are the root's. As in dvc.yaml,
-# deps list exactly the fogl/ modules each stage script runs and params exactly the keys its
-# read_params() reads; tests/test_pipeline_files.py checks both against the code.
+# default `dvc repro` does not, and `dvc status` shows when one is stale. The calibration,
+# convergence and backbone_budget stages run on the calibration draw; fogl_mechanism reports a
+# result and runs on the tables' benchmark. Every stage runs from the repository root
+# (wdir: ..), so its paths and params.yaml are the root's. As in dvc.yaml, deps list exactly
+# the fogl/ modules each stage script runs and params exactly the keys its read_params() reads;
+# tests/test_pipeline_files.py checks both against the code.
 stages:
   # ---------------------------------------------------------------- the calibration draw
   # The synthetic benchmark drawn with calibration.generate_seed (never generate.seed), generated
@@ -66,6 +68,9 @@ stages:
       - data/calibration/prepared/cornell-heldout
 
   # ---------------------------------------------------------------- the calibration report
+  # Central training (image-wise, held-out objects, leave-one-category-out, single-category
+  # transfer) and Table II's FedAvg, local Ensemble and A/A cells on the calibration draw, read
+  # against published figures; the A/A spread and the seeds' power.
   calibration:
     wdir: ..
     cmd: python studies/stages/calibration.py
@@ -85,6 +90,7 @@ stages:
       - fogl/experiments/__init__.py
       - fogl/experiments/cache.py
       - fogl/experiments/calibration.py
+      - fogl/experiments/paper.py
       - fogl/experiments/pool.py
       - fogl/experiments/run.py
       - fogl/experiments/settings.py
@@ -100,10 +106,13 @@ stages:
       - fogl/models/registry.py
       - fogl/models/regressors.py
       - fogl/reporting/__init__.py
+      - fogl/reporting/claims.py
       - fogl/reporting/figures.py
       - fogl/reporting/intervals.py
       - fogl/reporting/measurement.py
-      - fogl/studies
+      - fogl/studies/__init__.py
+      - fogl/studies/calibration.py
+      - fogl/studies/common.py
       - studies/stages/calibration.py
       - results/validated.txt
       - data/calibration/prepared/cornell
@@ -129,4 +138,200 @@ stages:
       - reports/calibration.md:
           cache: false
       - reports/figures/calibration_transfer.png:
+          cache: false
+
+  # ---------------------------------------------------------------- the budget
+  # What the default round budget loses against 2x and 4x its rounds (Oracle, FedAvg IID and
+  # r = 1.0), on the calibration draw; its default-budget FedAvg cells are the calibration's
+  # (the cell cache runs them once).
+  convergence:
+    wdir: ..
+    cmd: python studies/stages/convergence.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/compute.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/data/views.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
+      - fogl/experiments/pool.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/figures.py
+      - fogl/reporting/intervals.py
+      - fogl/reporting/measurement.py
+      - fogl/studies/__init__.py
+      - fogl/studies/common.py
+      - fogl/studies/convergence.py
+      - studies/stages/convergence.py
+      - results/validated.txt
+      - data/calibration/prepared/cornell
+      - data/calibration/prepared/cornell-heldout
+    params:
+      - seeds
+      - prepare.size_px
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute
+      - calibration.generate_seed
+    outs:
+      - reports/convergence.md:
+          cache: false
+      - reports/convergence.json:
+          cache: false
+      - reports/figures/convergence.png:
+          cache: false
+
+  # Exp 5's regressors: Table VI's Oracle cell of AlexNet and ResNet-50 at the default
+  # regressors' budget and two others, on the calibration draw.
+  backbone_budget:
+    wdir: ..
+    cmd: python studies/stages/backbone_budget.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/compute.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/data/views.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
+      - fogl/experiments/paper.py
+      - fogl/experiments/pool.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/intervals.py
+      - fogl/reporting/measurement.py
+      - fogl/studies/__init__.py
+      - fogl/studies/backbone_budget.py
+      - fogl/studies/common.py
+      - studies/stages/backbone_budget.py
+      - results/validated.txt
+      - data/calibration/prepared/cornell
+      - data/calibration/prepared/cornell-heldout
+    params:
+      - seeds
+      - prepare.size_px
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute
+      - calibration.generate_seed
+    outs:
+      - reports/backbone_budget.md:
+          cache: false
+      - reports/backbone_budget.json:
+          cache: false
+
+  # ---------------------------------------------------------------- a result: FOGL's mechanism
+  # What FOGL's Step 1 and Step 2 did in Table II's FOGL-FedAvg cells. It reports a result, not
+  # a calibration, so it runs on the tables' benchmark (dvc.yaml's prepare stage's output).
+  fogl_mechanism:
+    wdir: ..
+    cmd: python studies/stages/fogl_mechanism.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/compute.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/data/views.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
+      - fogl/experiments/paper.py
+      - fogl/experiments/pool.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/intervals.py
+      - fogl/reporting/measurement.py
+      - fogl/studies/__init__.py
+      - fogl/studies/common.py
+      - fogl/studies/fogl_mechanism.py
+      - studies/stages/fogl_mechanism.py
+      - results/validated.txt
+      - data/prepared/cornell
+      - data/prepared/cornell-heldout
+    params:
+      - seeds
+      - prepare.size_px
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute
+    outs:
+      - reports/fogl_mechanism.md:
+          cache: false
+      - reports/fogl_mechanism.json:
           cache: false

@@ -1,6 +1,7 @@
 """The calibration study on the tiny world: the splits (image-wise, held-out objects,
 leave-one-category-out), central training at a fixed number of steps, the transfer matrix on
-unseen objects, the targets' wording and the report."""
+unseen objects, the targets' wording, the federated targets' verdicts, the A/A spread and the
+seeds' power, and the report."""
 
 import json
 import math
@@ -27,12 +28,23 @@ from fogl.experiments.calibration import (
 from fogl.experiments.transfer import transfer_split, unseen_transfer
 from fogl.reporting.intervals import Interval, Within, mean_ci
 from fogl.studies.calibration import (
+    FAMILY_SIZE,
+    PAPER_TABLE_II,
+    STEPS,
+    TARGETS,
     AtLeast,
     ReportPaths,
     StudyData,
+    aa_summary,
+    federated_statistics,
     interval_text,
+    least_squares_slope,
+    paper_figures,
+    power_row,
+    power_table,
     reading,
     run_study,
+    target_reading,
     write_report,
 )
 
@@ -198,14 +210,177 @@ def test_the_report_names_its_draw_splits_and_figures(tmp_path):
     assert "no image of the tables, their test images included, is trained on or scored" in text
     for published in ("96.0 vs 96.1", "94.4 vs 91.0", "97.7"):
         assert published in text
+    # the paper's figures used, each named; everything else said to be held out
+    for published in ("98.87", "92.16", "84.67", "69.12", "54.96", "54.35", "52.33"):
+        assert published in text
+    assert "every FOGL and FOGL-l row, FedProx, FedNova, FedDistill and FedDF" in text
+    assert "Tables III-VI) is held out" in text
     assert "within ±4" in text and "Checked: every split of every seed took them" in text
+    assert "## Seeds and power" in text and f"m = {FAMILY_SIZE} claims" in text
     record = json.loads(paths.json.read_text())
     assert record["steps_held_fixed"] and record["generate_seed"] == 7
-    assert [t["figure"] for t in record["targets"]] == ["image_wise", "object_gap"]
+    assert [t["figure"] for t in record["targets"]] == [
+        "image_wise",
+        "object_gap",
+        "fedavg_minus_oracle",
+        "skew_drop",
+        "fedavg_slope",
+        "ensemble_minus_fedavg",
+    ]
+    assert record["power"]["family_size"] == FAMILY_SIZE
+    assert [row["n"] for row in record["power"]["table"]] == [3, 4, 5, 6, 8, 10]
     for p in record["per_seed"]:
         assert p["object_gap"] == pytest.approx(
             p["image_wise_object_categories"] - p["object_wise"]
         )
         assert p["object_categories"] == list(CATEGORIES[1:4])
         assert len(p["transfer_matrix"]) == 3
+        # the federated figures, paired within the seed
+        assert p["fedavg_minus_oracle"] == pytest.approx(p["fedavg:IID"] - p["image_wise"])
+        assert p["skew_drop"] == pytest.approx(p["fedavg:IID"] - p["fedavg:r=1.0"])
+        assert p["aa:r=1.0"] == pytest.approx(p["fedavg_replica:r=1.0"] - p["fedavg:r=1.0"])
+        # the cells score what the image-wise model scores: the test split and every view
+        assert p["n_test_cells"] == p["n_test"]["image"]
     assert paths.figure.is_file()
+
+
+def test_the_federated_cells_are_the_tables_cells():
+    """A federated task runs the same cell as a table stage would (kept in a cell cache where
+    the study has one)."""
+    from fogl.studies.calibration import _cell
+
+    study = StudyData(SETTINGS, DATA, 2)
+    got = _cell(study, 0, "fedavg", 1.0, 1)
+    cell = run_cell(CellSpec("fedavg", 1.0, seed=0, replica=1), SETTINGS, DATA)
+    assert got["accuracy"] == cell.accuracy and got["n_test"] == cell.n_test
+
+
+# ---------------------------------------------------------------- the federated targets
+
+
+def _target(figure):
+    return next(t for t in TARGETS if t.figure == figure)
+
+
+def _ivs(per_seed: dict[str, list[float]]) -> dict[str, Interval]:
+    return {k: mean_ci(v) for k, v in per_seed.items()}
+
+
+@pytest.mark.parametrize(
+    ("figure", "values", "verdict"),
+    [
+        ("fedavg_minus_oracle", [-5.0, -5.5, -6.0], "met"),  # the interval above -8
+        ("fedavg_minus_oracle", [-2.0, -8.0, -11.0], "met by the mean only"),
+        ("fedavg_minus_oracle", [-9.0, -10.0, -11.0], "not met"),
+        ("skew_drop", [35.0, 38.0, 41.0], "met"),
+        ("skew_drop", [20.0, 28.0, 35.0], "met by the mean only"),
+        ("skew_drop", [5.0, 4.0, 6.0], "not met"),
+        ("ensemble_minus_fedavg", [-2.0, -1.0, -3.0], "met"),  # within ±10, both ways
+        ("ensemble_minus_fedavg", [-4.0, -9.0, -14.0], "met by the mean only"),
+        ("ensemble_minus_fedavg", [12.0, 14.0, 13.0], "not met"),
+        ("ensemble_minus_fedavg", [-12.0, -14.0, -13.0], "not met"),
+        ("image_wise", [95.0, 96.0, 97.0], "met"),
+        ("image_wise", [85.0, 92.0, 97.0], "met by the mean only"),
+    ],
+)
+def test_a_federated_target_reads_with_its_interval(figure, values, verdict):
+    assert target_reading(_target(figure), _ivs({figure: values})) == verdict
+
+
+def _fall(fedavg_per_seed: list[list[float]]) -> dict[str, Interval]:
+    """The slope and step intervals of per-seed FedAvg rows (one per seed, 5 columns)."""
+    stats = [federated_statistics(row, 50.0, 90.0) for row in fedavg_per_seed]
+    keys = ["fedavg_slope", *STEPS]
+    return _ivs({k: [s[k] for s in stats] for k in keys})
+
+
+def test_the_slope_is_least_squares_over_r():
+    ys = [92.16, 84.67, 69.12, 54.96, 54.35]
+    assert least_squares_slope(ys) == pytest.approx(np.polyfit([0, 0.25, 0.5, 0.75, 1], ys, 1)[0])
+    paper = paper_figures()
+    assert paper["fedavg_slope"] == pytest.approx(-26.3325 / 0.625)
+    assert paper["skew_drop"] == pytest.approx(37.81)
+    assert paper["fedavg_minus_oracle"] == pytest.approx(-6.71)
+    assert paper["ensemble_minus_fedavg"] == pytest.approx(-2.02)
+    assert [paper[k] for k in STEPS] == pytest.approx([-7.49, -15.55, -14.16, -0.61])
+    # the paper's own figures meet every federated target it stands for
+    for t in TARGETS[2:]:
+        assert t.rule.holds_at(paper[t.figure]), t.figure
+
+
+def test_fedavg_falling_over_r_reads_its_slope_and_every_step():
+    target = _target("fedavg_slope")
+    falling = [[90, 80, 70, 60, 50], [88, 79, 71, 58, 52], [91, 82, 69, 61, 49]]
+    assert target_reading(target, _fall(falling)) == "met"
+    # falls by the mean, but one seed rises: the slope's interval reaches 0
+    noisy = [[90, 80, 70, 60, 50], [60, 62, 64, 66, 68], [91, 82, 69, 61, 49]]
+    assert target_reading(target, _fall(noisy)) == "met by the mean only"
+    # a step that rises in every seed: its interval lies wholly above 0, so not met, although
+    # the slope is well below 0
+    rise = [[90, 70, 50, 30, 40], [91, 70, 51, 30, 41], [89, 71, 49, 31, 39]]
+    ivs = _fall(rise)
+    assert ivs["fedavg_slope"].high < 0 and ivs[STEPS[-1]].low > 0
+    assert target_reading(target, ivs) == "not met"
+    # a rise within the noise (its interval straddles 0) does not veto
+    wobble = [[90, 80, 70, 60, 62], [88, 79, 71, 58, 55], [91, 82, 69, 61, 63]]
+    ivs = _fall(wobble)
+    assert ivs[STEPS[-1]].mean > 0 and ivs[STEPS[-1]].low < 0
+    assert target_reading(target, ivs) == "met"
+    rising = [[50, 60, 70, 80, 90], [52, 58, 71, 79, 88], [49, 61, 69, 82, 91]]
+    assert target_reading(target, _fall(rising)) == "not met"
+
+
+def test_the_published_figures_are_the_papers_table_ii():
+    from fogl.reporting.tables import load_paper
+
+    paper = load_paper()
+    for (row, col), value in PAPER_TABLE_II.items():
+        assert paper[(2, row, col)] == value, (row, col)
+
+
+# ---------------------------------------------------------------- seeds and power
+
+
+def test_the_power_table_known_answers():
+    from scipy import stats
+
+    from fogl.reporting.claims import CLAIMS, check_claims
+    from fogl.reporting.tables import load_paper
+
+    # m: the claims' family, as check_claims counts it for Holm
+    paper = load_paper()
+    rows = check_claims(paper, {0: paper})
+    assert FAMILY_SIZE == sum(r["family"] for r in rows) == sum(not c.aa for c in CLAIMS)
+    assert {r["holm_m"] for r in rows if r["family"]} == {FAMILY_SIZE}
+    sd = 3.0
+    for n in (3, 4, 5, 6, 8, 10):
+        row = power_row(sd, n)
+        assert row["t"] == pytest.approx(stats.t.isf(0.025, n - 1))
+        assert row["t_holm"] == pytest.approx(stats.t.isf(0.025 / FAMILY_SIZE, n - 1))
+        assert row["per_claim"] == pytest.approx(stats.t.isf(0.025, n - 1) * sd / math.sqrt(n))
+        assert row["holm"] == pytest.approx(
+            stats.t.isf(0.025 / FAMILY_SIZE, n - 1) * sd / math.sqrt(n)
+        )
+    assert power_row(sd, 3)["per_claim"] == pytest.approx(4.302653 * 3 / math.sqrt(3), rel=1e-6)
+    # more seeds settle smaller effects
+    table = power_table({"a": sd})
+    effects = [row["a"]["holm"] for row in table]
+    assert effects == sorted(effects, reverse=True)
+    # no spread measured: nothing settled
+    assert math.isnan(power_row(0.0, 5)["per_claim"])
+
+
+def test_the_aa_spread_per_column_and_pooled():
+    per_seed = [
+        {"seed": 0, "aa:IID": 1.0, "aa:r=1.0": -2.0},
+        {"seed": 1, "aa:IID": -1.0, "aa:r=1.0": 2.0},
+        {"seed": 2, "aa:IID": 0.0, "aa:r=1.0": 0.0},
+    ]
+    aa = aa_summary(per_seed)
+    assert aa["IID"]["sd"] == pytest.approx(1.0) and aa["r=1.0"]["sd"] == pytest.approx(2.0)
+    assert aa["IID"]["mean"] == pytest.approx(0.0) and aa["IID"]["reading"] == "inconclusive"
+    assert aa["pooled_sd"] == pytest.approx(math.sqrt((1.0 + 4.0) / 2))
+    assert aa["IID"]["per_seed"] == {"0": 1.0, "1": -1.0, "2": 0.0}
+    # a decisive A/A difference reads as such (a 5% event, or intervals too narrow)
+    shifted = [dict(p, **{"aa:IID": p["aa:IID"] + 10}) for p in per_seed]
+    assert aa_summary(shifted)["IID"]["reading"] == "above 0"

@@ -91,23 +91,6 @@ def test_transfer_summary_separates_the_diagonal():
     assert summary(m) == pytest.approx((70.0, 20.0))
 
 
-def test_a_longer_budget_stretches_the_same_schedule():
-    from tools.convergence import budget_overrides
-
-    from .tiny import DEFAULTS
-
-    for rounds in (DEFAULTS.rounds, 2 * DEFAULTS.rounds, 4 * DEFAULTS.rounds):
-        o = budget_overrides(DEFAULTS, rounds)
-        assert o["train.rounds"] == rounds and o["fogl.step1_max_rounds"] < rounds
-        # the whole schedule decays as much as the default one
-        assert o["train.lr_decay"] ** rounds == pytest.approx(
-            DEFAULTS.train.lr_decay**DEFAULTS.rounds, rel=1e-12
-        )
-    assert budget_overrides(DEFAULTS, DEFAULTS.rounds)["train.lr_decay"] == pytest.approx(
-        DEFAULTS.train.lr_decay
-    )
-
-
 def test_precision_check_reads_both_table_layouts():
     from tools.precision_check import accuracy_cells
 

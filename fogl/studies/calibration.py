@@ -17,6 +17,12 @@ number of optimiser steps:
   cells' schedule on its shard without the fold's objects, scored on the fold's objects of every
   category; own category minus the others, pooled over the folds.
 
+and, per seed, the federated cells whose published values describe the environment (Table II's
+Oracle, FedAvg and local-Ensemble rows): FedAvg at every non-IID ratio r of Table II, the local
+Ensemble at r = 1.0 and the A/A replicas (FedAvg at IID and r = 1.0 with only the robots' training
+stream redrawn). From the A/A spread, the smallest paired effect a number of seeds can settle
+(per claim and under Holm's strictest step over the claims' family).
+
 A task is ``(kind, seed, *args)``; :func:`seed_figures` turns one seed's task results into its
 figures, and a :class:`Target` judges a figure's mean over the seeds. A further target is a task
 kind in :data:`TASK_KINDS`, a figure in :func:`seed_figures` and a :class:`Target`.
@@ -24,15 +30,15 @@ kind in :data:`TASK_KINDS`, a figure in :func:`seed_figures` and a :class:`Targe
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..experiments.cache import CellCache
 from ..experiments.calibration import (
     central_run,
     image_wise,
@@ -45,54 +51,142 @@ from ..experiments.calibration import (
     seed_partition,
     single_object_categories,
 )
+from ..experiments.paper import AA_CELLS
 from ..experiments.run import Datasets
 from ..experiments.settings import Settings
+from ..experiments.spec import CellSpec
 from ..experiments.transfer import accuracy_matrix, unseen_transfer
-from ..io import atomic_file
-from ..reporting.intervals import NO_SPREAD, Interval, Within, mean_ci
+from ..reporting.claims import AA_VERDICTS, CLAIMS, COLUMNS, R
+from ..reporting.intervals import (
+    ALPHA,
+    Above,
+    Below,
+    Interval,
+    Sample,
+    Within,
+    mean_ci,
+    min_effect,
+    t_critical,
+)
+from .common import AtLeast, cached_cell, epochs_text, interval_text, reading, write_files
 
 COMMAND = "dvc repro studies/dvc.yaml:calibration"
 
-# The published figures the benchmark is calibrated on; every other published number (the
-# paper's tables included) is held out: a prediction, never a target.
-PUBLISHED = (
+# The published figures the benchmark is calibrated on. Real detectors on Cornell:
+DETECTORS = (
     "image-wise vs held-out objects 96.0 vs 96.1 % (Chu et al., RA-L 2018)",
     "image-wise vs held-out objects 94.4 vs 91.0 % (Wang et al., 2019)",
     "GR-ConvNet 97.7 % image-wise (Kumra et al., 2020)",
 )
+# and the paper's baselines that describe the environment (Table II, grasp accuracy %): how hard
+# the data is, and how much category skew costs plain federated averaging.
+PAPER_TABLE_II = {
+    ("Oracle", "IID"): 98.87,
+    ("FedAvg", "IID"): 92.16,
+    ("FedAvg", "r=0.25"): 84.67,
+    ("FedAvg", "r=0.5"): 69.12,
+    ("FedAvg", "r=0.75"): 54.96,
+    ("FedAvg", "r=1.0"): 54.35,
+    ("Ensemble", "r=1.0"): 52.33,
+}
+# Every other number of the paper is held out: a prediction, never used to choose the data or
+# the budget.
+HELD_OUT = (
+    "every FOGL and FOGL-l row, FedProx, FedNova, FedDistill and FedDF, the local Ensemble at "
+    "r < 1.0, and Tables III-VI"
+)
+RATIOS = tuple(float(r) for r in R)  # Table II's columns: IID, r = 0.25, 0.5, 0.75, 1.0
+STEPS = tuple(f"fedavg_step:{a}->{b}" for a, b in zip(COLUMNS, COLUMNS[1:]))
+# the claims' family (fogl.reporting.claims): the m of Holm's procedure
+FAMILY_SIZE = sum(not c.aa for c in CLAIMS)
+POWER_SEEDS = (3, 4, 5, 6, 8, 10)
 
 
-@dataclass(frozen=True)
-class AtLeast:
-    """The target: the figure is at least ``threshold``."""
+def least_squares_slope(ys: Sequence[float], xs: Sequence[float] = RATIOS) -> float:
+    """The least-squares slope of ``ys`` over ``xs`` (points per unit r)."""
+    x = np.asarray(xs, dtype=float)
+    y = np.asarray(ys, dtype=float)
+    return float(np.sum((x - x.mean()) * y) / np.sum((x - x.mean()) ** 2))
 
-    threshold: float
 
-    def holds_at(self, x: float) -> bool:
-        return x >= self.threshold
+def federated_statistics(fedavg: Sequence[float], ensemble_r1: float, oracle: float) -> dict:
+    """The federated figures of one seed (or of the paper's Table II) from FedAvg at each of
+    Table II's columns, the local Ensemble at r = 1.0 and the Oracle; every difference paired."""
+    fed = [float(x) for x in fedavg]
+    out = {f"fedavg:{col}": x for col, x in zip(COLUMNS, fed)}
+    out["ensemble:r=1.0"] = float(ensemble_r1)
+    out["fedavg_minus_oracle"] = fed[0] - oracle
+    out["skew_drop"] = fed[0] - fed[-1]
+    out["fedavg_slope"] = least_squares_slope(fed)
+    out.update({k: b - a for k, a, b in zip(STEPS, fed, fed[1:])})
+    out["ensemble_minus_fedavg"] = float(ensemble_r1) - fed[-1]
+    return out
 
-    def describe(self) -> str:
-        return f">= {self.threshold:g}"
+
+def paper_figures() -> dict:
+    """:func:`federated_statistics` on the paper's Table II, and its Oracle."""
+    fed = [PAPER_TABLE_II[("FedAvg", col)] for col in COLUMNS]
+    out = federated_statistics(
+        fed, PAPER_TABLE_II[("Ensemble", "r=1.0")], PAPER_TABLE_II[("Oracle", "IID")]
+    )
+    out["image_wise"] = PAPER_TABLE_II[("Oracle", "IID")]
+    return out
 
 
 @dataclass(frozen=True)
 class Target:
     """A calibration target: a figure (a key of :func:`seed_figures`), the rule its mean must
-    meet, and the published figures it stands for."""
+    meet, and the published figures it stands for. ``vetoes``: figures none of whose 95%
+    intervals may lie wholly above 0 (else the target is not met, whatever its figure)."""
 
     label: str
     figure: str
-    rule: AtLeast | Within
+    rule: AtLeast | Within | Below
     published: str
+    vetoes: tuple[str, ...] = ()
+
+
+def _paper(key: str) -> str:
+    return f"{paper_figures()[key]:.2f}"
 
 
 TARGETS = (
-    Target("image-wise accuracy (%)", "image_wise", AtLeast(90.0), "GR-ConvNet 97.7"),
+    Target(
+        "Oracle: image-wise accuracy (%)",
+        "image_wise",
+        AtLeast(90.0),
+        f"GR-ConvNet 97.7; Table II Oracle {_paper('image_wise')}",
+    ),
     Target(
         "image-wise minus held-out objects (points)",
         "object_gap",
         Within(4.0),
         "96.0 vs 96.1 and 94.4 vs 91.0, gaps of -0.1 and 3.4",
+    ),
+    Target(
+        "FedAvg IID minus the Oracle (points)",
+        "fedavg_minus_oracle",
+        AtLeast(-8.0),
+        f"Table II {_paper('fedavg_minus_oracle')}",
+    ),
+    Target(
+        "FedAvg IID minus FedAvg r = 1.0 (points)",
+        "skew_drop",
+        AtLeast(25.0),
+        f"Table II {_paper('skew_drop')}",
+    ),
+    Target(
+        "FedAvg falls over r: least-squares slope over r = 0 ... 1.0 (points per unit r)",
+        "fedavg_slope",
+        Below(0.0),
+        f"Table II {_paper('fedavg_slope')}; steps " + " / ".join(_paper(k) for k in STEPS),
+        vetoes=STEPS,
+    ),
+    Target(
+        "local Ensemble minus FedAvg at r = 1.0 (points)",
+        "ensemble_minus_fedavg",
+        Within(10.0),
+        f"Table II {_paper('ensemble_minus_fedavg')}",
     ),
 )
 # figures reported with their interval and no target
@@ -102,27 +196,18 @@ MEASURED = (
 )
 
 
-def reading(rule: AtLeast | Within, iv: Interval) -> str:
-    """How a target reads: met or not by the mean; "met by the mean only" where the interval
-    reaches past the threshold; an interval of zero width is "no spread measured", one seed "no
-    interval"."""
-    if iv.n == 0 or math.isnan(iv.mean):
-        return "not measured"
-    met = "met" if rule.holds_at(iv.mean) else "not met"
-    if math.isnan(iv.half_width):
-        return f"{met} (one seed: no interval)"
-    if iv.no_spread:
-        return f"{met} ({NO_SPREAD})"
-    if met == "met" and not (rule.holds_at(iv.low) and rule.holds_at(iv.high)):
-        return "met by the mean only"
-    return met
+def settled_above_zero(iv: Interval) -> bool:
+    """A measured 95% interval that lies wholly above 0."""
+    measured = iv.n >= 2 and not math.isnan(iv.half_width) and not iv.no_spread
+    return measured and iv.low > 0
 
 
-def interval_text(iv: Interval) -> str:
-    """``mean ± half-width``; a zero-width interval says that no spread was measured."""
-    if iv.no_spread:
-        return f"{iv.mean:.2f} ({NO_SPREAD})"
-    return iv.text()
+def target_reading(target: Target, ivs: dict[str, Interval]) -> str:
+    """:func:`reading` of the target's figure; "not met" where a veto's interval lies wholly
+    above 0."""
+    if any(settled_above_zero(ivs[k]) for k in target.vetoes):
+        return "not met"
+    return reading(target.rule, ivs[target.figure])
 
 
 # ---------------------------------------------------------------- the tasks
@@ -131,18 +216,23 @@ def interval_text(iv: Interval) -> str:
 @dataclass
 class StudyData:
     """What every task reads: the settings, the calibration draw's prepared data, each image's
-    Cornell object and the number of object folds (the folds themselves are the seed's)."""
+    Cornell object and the number of object folds (the folds themselves are the seed's);
+    ``data_dirs``: the folders the data came from, which key the cell cache (empty: no cache)."""
 
     settings: Settings
     data: Datasets
     n_folds: int
+    data_dirs: tuple[str, ...] = ()
     objects: list[str] = field(init=False)
     heldout_objects: list[str] = field(init=False)
     _folds: dict = field(default_factory=dict, init=False, repr=False)
+    _cache: CellCache | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self) -> None:
         self.objects = object_names(self.data.cornell)
         self.heldout_objects = [] if self.data.heldout is None else object_names(self.data.heldout)
+        if self.data_dirs:
+            self._cache = CellCache(self.settings, self.data_dirs, 0.0)
 
     @property
     def categories(self) -> list[str]:
@@ -217,12 +307,39 @@ def _transfer(study: StudyData, seed: int, fold: int) -> dict:
     )
 
 
+def _cell(study: StudyData, seed: int, method: str, r: float, replica: int) -> dict:
+    """A table cell on the calibration draw (kept in the cell cache where there is one)."""
+    spec = CellSpec(method, r, seed=seed, replica=replica)
+    res = cached_cell(spec, study.settings, study.data, study._cache)
+    return {
+        "cell": spec.label,
+        "accuracy": res.accuracy,
+        "start_accuracy": res.start_accuracy,
+        "trained": res.trained,
+        "n_test": res.n_test,
+        "seconds": res.seconds,
+    }
+
+
 TASK_KINDS: dict[str, Callable[..., dict]] = {
     "image": _image,
     "objects": _objects,
     "category": _category,
     "transfer": _transfer,
+    "cell": _cell,
 }
+
+
+def federated_cells(seed: int) -> list[CellSpec]:
+    """The seed's federated cells: the local Ensemble at r = 1.0, FedAvg at each of Table II's
+    columns, and the A/A replicas (:data:`fogl.experiments.paper.AA_CELLS`)."""
+    cells = [CellSpec("ensemble", 1.0, seed=seed)]
+    cells += [CellSpec("fedavg", r, seed=seed) for r in RATIOS]
+    return cells + [replace(spec, seed=seed) for spec in AA_CELLS.values()]
+
+
+def cell_task(spec: CellSpec) -> tuple:
+    return ("cell", spec.seed, spec.method, float(spec.r), spec.replica)
 
 
 def robot_categories(settings: Settings) -> list[str]:
@@ -232,8 +349,11 @@ def robot_categories(settings: Settings) -> list[str]:
 
 
 def study_tasks(seeds: Sequence[int], categories: Sequence[str], n_folds: int) -> list[tuple]:
-    """Every task of the study."""
-    tasks = [("transfer", s, f) for s in seeds for f in range(n_folds)]
+    """Every task of the study, the longest kinds first (so a pool's workers end together)."""
+    cells = [cell_task(c) for s in seeds for c in federated_cells(s)]
+    tasks = [t for t in cells if t[2] == "ensemble"]
+    tasks += [("transfer", s, f) for s in seeds for f in range(n_folds)]
+    tasks += [t for t in cells if t[2] != "ensemble"]
     tasks += [("image", s) for s in seeds]
     tasks += [("objects", s, f) for s in seeds for f in range(n_folds)]
     tasks += [("category", s, c) for s in seeds for c in categories]
@@ -242,16 +362,19 @@ def study_tasks(seeds: Sequence[int], categories: Sequence[str], n_folds: int) -
 
 @dataclass(frozen=True)
 class StudyJob:
-    """What a pool worker loads: the params file and the calibration draw's prepared folders."""
+    """What a pool worker loads: the params file and the calibration draw's prepared folders;
+    ``cache``: keep the federated cells in the cell cache (keyed by the folders' bytes)."""
 
     params_path: str
     cornell_dir: str
     heldout_dir: str
     n_folds: int
+    cache: bool = True
 
     def load(self) -> StudyData:
         data = Datasets.load(self.cornell_dir, None, self.heldout_dir)
-        return StudyData(Settings.load(self.params_path), data, self.n_folds)
+        dirs = (self.cornell_dir, self.heldout_dir) if self.cache else ()
+        return StudyData(Settings.load(self.params_path), data, self.n_folds, dirs)
 
 
 _WORKER: dict = {}
@@ -290,6 +413,28 @@ def _accuracy(correct: np.ndarray, mask: np.ndarray | None = None) -> float:
     return 100.0 * float(c.mean()) if c.size else math.nan
 
 
+def federated_figures(results: dict, seed: int, oracle: float) -> dict:
+    """One seed's federated figures (:func:`federated_statistics`), its A/A replicas and their
+    differences from FedAvg, and the cells that did not train (final accuracy no better than
+    the start model's)."""
+    cells = {c: results[cell_task(c)] for c in federated_cells(seed)}
+
+    def accuracy(method: str, r: float, replica: int = 0) -> float:
+        return results[("cell", seed, method, float(r), replica)]["accuracy"]
+
+    out = federated_statistics(
+        [accuracy("fedavg", r) for r in RATIOS], accuracy("ensemble", 1.0), oracle
+    )
+    for col, spec in AA_CELLS.items():
+        replica = accuracy(spec.method, spec.r, spec.replica)
+        out[f"fedavg_replica:{col}"] = replica
+        out[f"aa:{col}"] = replica - out[f"fedavg:{col}"]
+    out["untrained_cells"] = [c.label for c, res in cells.items() if not res["trained"]]
+    out["n_test_cells"] = cells[CellSpec("fedavg", 0.0, seed=seed)]["n_test"]
+    out["federated_seconds"] = float(sum(res["seconds"] for res in cells.values()))
+    return out
+
+
 def seed_figures(results: dict, seed: int, categories: Sequence[str], n_folds: int) -> dict:
     """One seed's figures from its task results (the gaps paired within the seed)."""
     image = results[("image", seed)]
@@ -322,6 +467,7 @@ def seed_figures(results: dict, seed: int, categories: Sequence[str], n_folds: i
     figures["object_gap"] = figures["image_wise_object_categories"] - figures["object_wise"]
     figures["category_gap"] = figures["image_wise"] - figures["leave_category_out"]
     figures["transfer_gap"] = figures["transfer_own"] - figures["transfer_other"]
+    figures.update(federated_figures(results, seed, figures["image_wise"]))
     figures.update(
         object_categories=object_cats,
         per_category=loco,
@@ -347,9 +493,135 @@ def steps_held_fixed(per_seed: list[dict]) -> bool:
     return True
 
 
+_NOT_FIGURES = ("federated_seconds",)
+
+
 def _summary(per_seed: list[dict]) -> dict[str, Interval]:
-    keys = [k for k, v in per_seed[0].items() if isinstance(v, float)]
+    keys = [k for k, v in per_seed[0].items() if isinstance(v, float) and k not in _NOT_FIGURES]
     return {k: mean_ci(p[k] for p in per_seed) for k in keys}
+
+
+# ---------------------------------------------------------------- seeds and power
+
+
+def pooled_sd(sds: Sequence[float]) -> float:
+    """The standard deviation of equal-sized samples pooled: the root of their mean variance."""
+    xs = [s for s in sds if s is not None and math.isfinite(s)]
+    return math.sqrt(sum(s * s for s in xs) / len(xs)) if xs else math.nan
+
+
+def power_row(sd: float, n: int, m: int = FAMILY_SIZE) -> dict:
+    """The smallest paired effect ``n`` seeds settle when a statistic's per-seed values spread
+    with standard deviation ``sd``: ``t * sd / sqrt(n)`` with ``t`` the two-sided critical t at
+    5% (``per_claim``) and at 5% / ``m``, Holm's strictest step over a family of ``m``
+    (``holm``) (:func:`fogl.reporting.intervals.min_effect`, as the claims report it)."""
+    sample = Sample(0.0, sd, n, bool(math.isfinite(sd) and sd > 0))
+    per_claim, holm = min_effect(sample), min_effect(sample, ALPHA / m)
+    return {
+        "n": n,
+        "t": t_critical(ALPHA, n),
+        "t_holm": t_critical(ALPHA / m, n),
+        "per_claim": float(per_claim),
+        "holm": float(holm),
+    }
+
+
+def power_table(
+    sds: dict[str, float], ns: Sequence[int] = POWER_SEEDS, m: int = FAMILY_SIZE
+) -> list[dict]:
+    """:func:`power_row` per number of seeds, for each spread of ``sds`` (name -> sd)."""
+    rows = []
+    for n in ns:
+        row = {"n": n, "t": t_critical(ALPHA, n), "t_holm": t_critical(ALPHA / m, n)}
+        for name, sd in sds.items():
+            r = power_row(sd, n, m)
+            row[name] = {"per_claim": r["per_claim"], "holm": r["holm"]}
+        rows.append(row)
+    return rows
+
+
+def aa_summary(per_seed: list[dict]) -> dict:
+    """The A/A differences (replica 1 minus FedAvg, per column): per seed, their mean with its
+    95% interval, their standard deviation over the seeds and how the check reads (a true
+    difference of 0: expected inconclusive)."""
+    out = {}
+    for col in AA_CELLS:
+        values = [p[f"aa:{col}"] for p in per_seed]
+        sample = Sample.of(values)
+        iv = sample.interval()
+        verdict = Above(0.0).verdict(iv)
+        out[col] = {
+            "per_seed": {str(p["seed"]): p[f"aa:{col}"] for p in per_seed},
+            "mean": iv.mean,
+            "half_width": iv.half_width,
+            "sd": float(sample.sd),
+            "n": iv.n,
+            "reading": AA_VERDICTS.get(verdict, verdict),
+        }
+    out["pooled_sd"] = pooled_sd([out[col]["sd"] for col in AA_CELLS])
+    return out
+
+
+def _power_lines(aa: dict, n_seeds: int) -> list[str]:
+    m = FAMILY_SIZE
+    spreads = {f"A/A {col}": aa[col]["sd"] for col in AA_CELLS}
+    spreads["pooled"] = aa["pooled_sd"]
+    lines = [
+        "## Seeds and power",
+        "",
+        "**The A/A spread.** Per seed, FedAvg twice at the default budget: replica 1 redraws "
+        "only the robots' training stream (batch orders, augmentation, dropout), with the same "
+        "partition, start model and test images, so the true difference is 0 and its spread "
+        f"over the seeds is the training noise of a paired difference ({n_seeds} seeds).",
+        "",
+        "| column | replica 1 minus FedAvg, per seed (points) | mean ± 95% CI | sd over seeds "
+        "| reading |",
+        "|---|---|---|---|---|",
+    ]
+    for col in AA_CELLS:
+        a = aa[col]
+        iv = Interval(a["mean"], a["half_width"], a["n"])
+        seeds = ", ".join(f"{v:+.2f}" for v in a["per_seed"].values())
+        lines.append(
+            f"| {col} | {seeds} | {interval_text(iv)} | {_num(a['sd'])} | {a['reading']} |"
+        )
+    lines += [
+        "",
+        f"Pooled over the two columns: sd {_num(aa['pooled_sd'])} points.",
+        "",
+        "**Power.** Assumption: the per-seed values of a claim's statistic spread as the A/A "
+        "difference does (sd s above). Then n seeds settle a paired effect of at least "
+        "t * s / sqrt(n): t the two-sided 5% critical value of Student's t with n - 1 degrees "
+        "of freedom for a claim on its own (the 95% interval), and at 5% / m under Holm's "
+        f"strictest step over the family of the m = {m} claims (`fogl.reporting.claims`; the "
+        "smallest p-value is compared with 0.05 / m). An effect smaller than the figure is not "
+        "settled with that many seeds. A claim that averages several independent contrasts "
+        "spreads less than one A/A difference; one whose runs are noisier than FedAvg's "
+        "(FOGL's clusters, distillation) may spread more. The spread itself is estimated from "
+        f"{n_seeds} seeds.",
+        "",
+        "| seeds n | t (95%) | t (Holm, 0.05 / m) | "
+        + " | ".join(f"{name}: per claim / Holm (points)" for name in spreads)
+        + " |",
+        "|---|---|---|" + "---|" * len(spreads),
+    ]
+    table = power_table(spreads)
+    for row in table:
+        lines.append(
+            f"| {row['n']} | {row['t']:.2f} | {row['t_holm']:.2f} | "
+            + " | ".join(
+                f"{_num(row[name]['per_claim'])} / {_num(row[name]['holm'])}" for name in spreads
+            )
+            + " |"
+        )
+    return lines
+
+
+def _num(x: float | None) -> str:
+    return "-" if x is None or not math.isfinite(x) else f"{x:.2f}"
+
+
+# ---------------------------------------------------------------- the report
 
 
 @dataclass(frozen=True)
@@ -357,6 +629,19 @@ class ReportPaths:
     markdown: Path
     json: Path
     figure: Path
+
+
+def _published_lines() -> list[str]:
+    paper = ", ".join(f"{row} {col} {value:.2f}" for (row, col), value in PAPER_TABLE_II.items())
+    return [
+        "**Published figures used.** Real detectors on Cornell: "
+        + "; ".join(DETECTORS)
+        + f". The paper's baselines in Table II (grasp accuracy, %): {paper}: they describe the "
+        "environment (how hard the data is, how much category skew costs plain federated "
+        "averaging). No other published figure is used: every other number of the paper "
+        f"({HELD_OUT}) is held out, a prediction, and was never used to choose the data or the "
+        "budget.",
+    ]
 
 
 def write_report(
@@ -375,6 +660,7 @@ def write_report(
 
     seeds = [p["seed"] for p in per_seed]
     ivs = _summary(per_seed)
+    paper = paper_figures()
     first = per_seed[0]
     names = first["transfer_names"]
     train = settings.train
@@ -408,7 +694,7 @@ def write_report(
         "* leave-one-category-out: each robot category in turn left out of training and scored "
         "alone; the mean over the categories;",
         f"* single-category transfer: per fold, each robot of the r = 1 partition trained alone "
-        f"as the cells' robots train ({settings.rounds} rounds of {_epochs(train.epochs)}, "
+        f"as the cells' robots train ({settings.rounds} rounds of {epochs_text(train.epochs)}, "
         "the learning rate decayed every round) on its shard without the fold's objects, and "
         "scored on the fold's objects of every category, its own included: every image scored "
         "is of an object the model never trained on. Pooled over the folds; categories with a "
@@ -416,44 +702,97 @@ def write_report(
         "",
         f"**Steps held fixed.** Every central model takes the image-wise split's number of "
         f"optimiser steps ({steps} for seed {seeds[0]}: {settings.rounds} rounds x "
-        f"{_epochs(train.epochs)} over its {first['n_train']['image']} images at batch "
+        f"{epochs_text(train.epochs)} over its {first['n_train']['image']} images at batch "
         f"{train.batch_size}), whatever its training set's size: each round runs as many whole "
         "epochs as fit and the rest of its steps on a random subset"
         + (". Checked: every split of every seed took them." if fixed else ".")
         + ("" if fixed else " **Not every split took them** (see the JSON's `n_steps`)."),
         "",
-        "**Published figures used** (real detectors on Cornell): "
-        + "; ".join(PUBLISHED)
-        + ". No other published figure is used; every number of the paper's tables is held "
-        "out.",
+        "**Federated cells.** Table II's cells on this draw at the default budget, per seed (the "
+        "seed's partition at each r, its start model, the test split and every held-out view "
+        f"scored: {first['n_test_cells']} images): FedAvg at "
+        "r = 0 (IID), 0.25, 0.5, 0.75 and 1.0, the local Ensemble at r = 1.0 (each robot "
+        "trained alone, the outputs averaged), and the A/A replicas (FedAvg at IID and r = 1.0 "
+        "with only the robots' training stream redrawn). A difference is paired within a seed; "
+        "the Oracle is the image-wise model.",
+        "",
+        *_published_lines(),
         "",
         "Each figure: the mean over the seeds ± the half-width of its 95% interval (Student t "
-        "over the seeds), a gap paired within a seed. A target is met or not by the mean; one "
-        "whose interval reaches past its threshold reads *met by the mean only*.",
+        "over the seeds), a difference paired within a seed. A target is met or not by the "
+        "mean; one whose interval reaches past its threshold reads *met by the mean only*. "
+        "FedAvg's fall over r is met by its slope, and not met wherever a step's interval lies "
+        "wholly above 0 (a rise the seeds settle).",
         "",
-        "| target | figure | ours | reading |",
-        "|---|---|---|---|",
+        "| target | figure | published | ours | reading |",
+        "|---|---|---|---|---|",
     ]
     targets = []
     for t in TARGETS:
         iv = ivs[t.figure]
-        verdict = reading(t.rule, iv)
-        targets.append(
-            {
-                "label": t.label,
-                "figure": t.figure,
-                "rule": t.rule.describe(),
-                "published": t.published,
-                "mean": iv.mean,
-                "half_width": iv.half_width,
-                "n": iv.n,
-                "reading": verdict,
+        verdict = target_reading(t, ivs)
+        record = {
+            "label": t.label,
+            "figure": t.figure,
+            "rule": t.rule.describe(),
+            "published": t.published,
+            "paper": paper.get(t.figure),
+            "mean": iv.mean,
+            "half_width": iv.half_width,
+            "n": iv.n,
+            "reading": verdict,
+        }
+        if t.vetoes:
+            record["vetoes"] = {
+                k: {
+                    "mean": ivs[k].mean,
+                    "half_width": ivs[k].half_width,
+                    "wholly_above_0": settled_above_zero(ivs[k]),
+                }
+                for k in t.vetoes
             }
-        )
+        targets.append(record)
+        veto = ", and no step's 95% interval wholly above 0" if t.vetoes else ""
         lines.append(
-            f"| {t.label} {t.rule.describe()} (published: {t.published}) | `{t.figure}` | "
+            f"| {t.label} {t.rule.describe()}{veto} | `{t.figure}` | {t.published} | "
             f"{interval_text(iv)} | {verdict} |"
         )
+    lines += [
+        "",
+        "FedAvg over r and the local Ensemble (grasp accuracy %, and each step's paired "
+        "difference):",
+        "",
+        "| cell | " + " | ".join(COLUMNS) + " |",
+        "|---|" + "---|" * len(COLUMNS),
+        "| FedAvg, ours | " + " | ".join(interval_text(ivs[f"fedavg:{c}"]) for c in COLUMNS) + " |",
+        "| FedAvg, paper | "
+        + " | ".join(f"{PAPER_TABLE_II[('FedAvg', c)]:.2f}" for c in COLUMNS)
+        + " |",
+        "| FedAvg step from the column before, ours | - | "
+        + " | ".join(
+            interval_text(ivs[k]) + (" (wholly above 0)" if settled_above_zero(ivs[k]) else "")
+            for k in STEPS
+        )
+        + " |",
+        "| local Ensemble, ours | "
+        + " | ".join("" for _ in COLUMNS[:-1])
+        + " | "
+        + interval_text(ivs["ensemble:r=1.0"])
+        + " |",
+        "| local Ensemble, paper | "
+        + " | ".join("" for _ in COLUMNS[:-1])
+        + " | "
+        + f"{PAPER_TABLE_II[('Ensemble', 'r=1.0')]:.2f} |",
+        "",
+    ]
+    untrained = [(p["seed"], c) for p in per_seed for c in p["untrained_cells"]]
+    lines.append(
+        "Every federated cell trained (its final accuracy above its start model's)."
+        if not untrained
+        else "Cells that did not train (final accuracy no better than the start model's): "
+        + "; ".join(f"{c}, seed {s}" for s, c in untrained)
+        + "."
+    )
     lines += [
         "",
         "Measured, with no target:",
@@ -484,6 +823,8 @@ def write_report(
     ]
     for c in first["per_category"]:
         lines.append(f"| {c} | {interval_text(mean_ci(p['per_category'][c] for p in per_seed))} |")
+    aa = aa_summary(per_seed)
+    lines += [""] + _power_lines(aa, len(seeds))
     met = sum(t["reading"].startswith("met") for t in targets)
     lines += [
         "",
@@ -494,6 +835,7 @@ def write_report(
     ]
     text = "\n".join(lines) + "\n"
     matrix = np.nanmean([p["transfer_matrix"] for p in per_seed], axis=0)
+    spreads = {f"aa:{col}": aa[col]["sd"] for col in AA_CELLS} | {"pooled": aa["pooled_sd"]}
     record = {
         "command": COMMAND,
         "generate_seed": draw_seed,
@@ -501,26 +843,32 @@ def write_report(
         "object_folds": n_folds,
         "single_object_categories": list(single_object),
         "steps_held_fixed": fixed,
+        "published": {
+            "detectors": list(DETECTORS),
+            "table2": {f"{row}|{col}": v for (row, col), v in PAPER_TABLE_II.items()},
+            "held_out": HELD_OUT,
+        },
         "summary": {
             k: {"mean": v.mean, "half_width": v.half_width, "n": v.n} for k, v in ivs.items()
         },
         "targets": targets,
+        "paper_figures": paper,
+        "aa": aa,
+        "power": {
+            "assumption": "the per-seed spread of a claim's statistic equals the A/A spread",
+            "alpha": ALPHA,
+            "family_size": FAMILY_SIZE,
+            "spreads": spreads,
+            "table": power_table(spreads),
+        },
         "transfer": {"names": names, "mean_matrix": matrix.tolist()},
         "per_seed": per_seed,
     }
-    paths.markdown.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_file(paths.markdown) as f:
-        f.write(text)
-    with atomic_file(paths.json) as f:
-        f.write(json.dumps(_finite(record), indent=1) + "\n")
+    write_files(paths.markdown, paths.json, text, record)
     transfer_heatmap(
         matrix, names, paths.figure, f"Lone category models on unseen objects, seeds {seeds}"
     )
     return text
-
-
-def _epochs(n: int) -> str:
-    return f"{n} local epoch" + ("" if n == 1 else "s")
 
 
 def _single_object_text(categories: Sequence[str]) -> str:
@@ -533,17 +881,6 @@ def _single_object_text(categories: Sequence[str]) -> str:
         f"{names} {verb} a single object, so {'it stays' if len(xs) == 1 else 'they stay'} out "
         "of this split (holding it out is leave-one-category-out) and always in training."
     )
-
-
-def _finite(obj):
-    """``obj`` with NaN and infinities as None (strict JSON)."""
-    if isinstance(obj, float):
-        return obj if math.isfinite(obj) else None
-    if isinstance(obj, dict):
-        return {k: _finite(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_finite(v) for v in obj]
-    return obj
 
 
 def run_study(

@@ -1,8 +1,10 @@
-"""Stage `calibration` (studies/dvc.yaml): the synthetic benchmark against published facts
-about real grasp detectors, on the calibration draw (fogl.studies.calibration): image-wise,
-held-out objects and leave-one-category-out under central training at a fixed number of
-optimiser steps, and the single-category transfer on unseen objects, per seed of `seeds`, in a
-process pool (compute.workers processes).
+"""Stage `calibration` (studies/dvc.yaml): the synthetic benchmark against published facts,
+on the calibration draw (fogl.studies.calibration): image-wise, held-out objects and
+leave-one-category-out under central training at a fixed number of optimiser steps, the
+single-category transfer on unseen objects, and Table II's FedAvg (every r), local Ensemble
+(r = 1.0) and A/A cells read against the paper's baselines; the A/A spread and the smallest paired
+effect a number of seeds settles. Per seed of `seeds`, in a process pool (compute.workers
+processes); the cells are kept in the cell cache.
 
 Reads: seeds, partition, prepare.size_px, model, train, regressors, fedprox, distill, server,
 fogl, pretrain, compute, calibration
