@@ -66,6 +66,7 @@ def _task(spec) -> tuple:
         t1 = time.perf_counter()
         run_cell(spec, _W["settings"], _W["data"])
         again = time.perf_counter() - t1
+    print(f"sweep_cost: {spec.label} {first:.1f} s" + (f" ({again:.1f} s again)" if again else ""))
     return spec, (first, again)
 
 
