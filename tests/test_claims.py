@@ -61,9 +61,13 @@ KNOWN = {
     "II.prox_r1": ({(2, "FOGL-Prox", "r=1.0"): 63.22, (2, "FOGL-Avg", "r=1.0"): 80.0}, 13.22),
     # FOGL-Distill 5 points up in all 5 columns: 25 gains summing to 25
     "III.gain": (_all(3, "FOGL-Distill", 55.0), 1.0),
-    # Table III's FOGL-Distill at 65 in the three middle columns: Table III's 15 FOGL cells
-    # average 50 + 45 / 15 = 53 there, Table II's nine 50; its IID value is not read
-    "III.vs_II": (_row(3, "FOGL-Distill", [99, 65, 65, 65]), 3.0),
+    # Table III's FOGL-Avg at 65 in the three middle columns: the nine cells of FOGL-Avg, -Prox,
+    # -Nova there average 50 + 45 / 9 = 55, Table II's nine 50; its IID value, and the KD-based
+    # FOGL rows Table II has no counterpart of, are not read
+    "III.vs_II": (
+        _row(3, "FOGL-Avg", [99, 65, 65, 65]) | _row(3, "FOGL-Distill", [99, 65, 65, 65]),
+        5.0,
+    ),
     # FedDistill at 56: the KD mean 53 against the average-based 50
     "III.kd_vs_avg": (_all(3, "FedDistill", 56.0), 3.0),
     # the baselines' gap 3 (as above), FOGL-Distill at 52 makes the FOGL gap 1: 3 - 1
@@ -118,15 +122,18 @@ def test_the_paper_values_give_the_papers_quoted_figures():
     paper = load_paper()
     got = {c.id: float(c(paper)) for c in CLAIMS}
     for claim in CLAIMS:
-        if claim.quoted is None or claim.id in ("III.gap_shrinks", "IV.light_drop"):
+        if claim.quoted is None or claim.id in ("III.gap_shrinks", "III.vs_II", "IV.light_drop"):
             continue
         assert got[claim.id] == pytest.approx(claim.quoted, abs=0.006), claim.id
         assert f"{claim.quoted:g}" in claim.text  # the text says the figure it tests
     # 4.32 - 1.25: two figures, each rounded to 0.005
     assert got["III.gap_shrinks"] == pytest.approx(4.32 - 1.25, abs=0.011)
+    # the same three FOGL rows with and without the server set: 1.15 on the paper's tables (its
+    # text's 1.7 sets Table III's five FOGL rows against Table II's three)
+    assert got["III.vs_II"] == pytest.approx(1.15, abs=0.006)
+    assert "1.7" in BY_ID["III.vs_II"].text
     # 10.74 reproduces; the average-based FOGL-l fall by 2.28 on the paper's Tables III and IV,
     # where its text says 2.08
-    kd = BY_ID["IV.kd_drop"].compute  # noqa: F841 - the claims' own helpers below
     from fogl.reporting.claims import _drop_3_to_4
 
     assert _drop_3_to_4(paper, ["FOGL-Distill-l", "FOGL-Dfusion-l"]) == pytest.approx(

@@ -131,11 +131,12 @@ def table3_gain(v: Values):
 
 
 def server_data_gain(v: Values):
-    """All five FOGL rows of Table III against the three of Table II: the paper's arithmetic
-    (it gives its 1.7); the same three rows in both tables give 1.15 on the paper's values."""
-    fogl3 = _mean(_cells(v, 3, [f"FOGL-{s}" for s, _ in BASES], MIDDLE))
-    fogl2 = _mean(_cells(v, 2, [f"FOGL-{s}" for s, _ in AVERAGE], MIDDLE))
-    return fogl3 - fogl2
+    """FOGL-Avg, -Prox and -Nova with the Cornell set on the server (Table III) minus the same
+    rows without it (Table II), cell by cell at r = 0.25, 0.5, 0.75: what the server set adds
+    to one method. 1.15 on the paper's tables; its text's 1.7 is all five FOGL rows of Table
+    III against Table II's three, which mixes in the KD-based rows Table II does not have."""
+    rows = [f"FOGL-{s}" for s, _ in AVERAGE]
+    return _mean(_cells(v, 3, rows, MIDDLE)) - _mean(_cells(v, 2, rows, MIDDLE))
 
 
 def _kd_minus_average(v: Values, table: int, fogl: bool = False):
@@ -292,9 +293,9 @@ CLAIMS: tuple[Claim, ...] = (
         "III.vs_II",
         "Table III vs II: with the Cornell set on the server FOGL improves by a further 1.7 "
         "points on Exp 1 in the non-IID cases r = 0.25, 0.5, 0.75 (V-B)",
-        "mean accuracy of Table III's five FOGL rows minus that of Table II's three "
-        "(FOGL-Avg, -Prox, -Nova) at r = 0.25, 0.5, 0.75, the paper's arithmetic; the three rows "
-        "alone would give 1.15 on its tables (points)",
+        "FOGL-Avg, -Prox, -Nova in Table III minus the same rows in Table II, mean over "
+        "r = 0.25, 0.5, 0.75 (points; 1.15 on the paper's tables, whose text's 1.7 compares "
+        "Table III's five FOGL rows with Table II's three)",
         Above(0.0),
         server_data_gain,
         quoted=1.7,
