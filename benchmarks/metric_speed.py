@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fogl.config import Params, PrepareConfig
 from fogl.grasp import grasps_to_rectangles, rectangles_to_grasps
 from fogl.grasp.metric import _correct_flags_per_image, correct_flags
 from fogl.reporting.measurement import machine
@@ -29,7 +30,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 OUT = ROOT / "reports" / "metric_speed.md"
 PREPARED = ROOT / "data" / "prepared" / "cornell" / "rectangles.npy"
-SIZE_PX = 32  # working resolution (params.yaml prepare.size_px)
+SIZE_PX = PrepareConfig.from_params(Params.load(ROOT / "params.yaml")).size_px  # working size
 BATCH_SIZES = (200, 1400)
 NEAR_SHARE = 0.6  # predictions drawn around a positive; the rest anywhere in the image
 

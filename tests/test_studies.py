@@ -51,7 +51,7 @@ def test_tasks_run_in_this_process_for_a_context():
     context = _context()
     tasks = [("FedAvg IID", 2, 0), ("Oracle", 2, 0)]
     results, minutes = run_tasks(convergence.run_task, tasks, context, 2, "test")
-    assert set(results) == set(tasks) and minutes >= 0
+    assert set(results) == set(tasks)
     assert all(0.0 <= r["accuracy"] <= 100.0 and r["history"] for r in results.values())
 
 

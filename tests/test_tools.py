@@ -123,3 +123,19 @@ def test_a_profile_key_params_yaml_lacks_or_a_bad_value_is_named(tmp_path):
     bad.write_text("train:\n  rounds: 0\n")
     with pytest.raises(ConfigError, match=r"bad.yaml: train.rounds = 0 must be >= 1"):
         profile_command(bad, ROOT / "params.yaml", [])
+
+
+def test_precision_check_reads_both_claims_layouts():
+    from tools.precision_check import claim_verdicts
+
+    earlier = [
+        {"claim": "Table II: a", "holds_in_ours": True, "aa_check": False},
+        {"claim": "Table III: b", "holds_in_ours": False, "aa_check": False},
+        {"claim": "A/A", "holds_in_ours": False, "aa_check": True},
+    ]
+    current = [
+        {"id": "II.falls", "claim": "Table II: a", "verdict": "inconclusive", "aa_check": False},
+        {"id": "AA.IID", "claim": "A/A", "verdict": "inconclusive", "aa_check": True},
+    ]
+    assert claim_verdicts(earlier) == {"Table II: a": "holds", "Table III: b": "not"}
+    assert claim_verdicts(current) == {"II.falls": "inconclusive"}  # matched by id, A/A left out

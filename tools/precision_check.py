@@ -71,6 +71,18 @@ def compare(before: dict, after: dict, tolerance: float) -> dict:
     }
 
 
+def claim_verdicts(claims: list[dict]) -> dict[str, str]:
+    """Claim -> its verdict, the A/A rows left out. A claims file of the earlier layout (a
+    ``holds_in_ours`` flag, no ``verdict``) reads as holds / does not hold."""
+    out = {}
+    for c in claims:
+        if c.get("aa_check"):
+            continue
+        verdict = c["verdict"] if "verdict" in c else ("holds" if c["holds_in_ours"] else "not")
+        out[c.get("id", c["claim"])] = verdict
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--before", required=True, help="git revision of the earlier tables")
@@ -138,13 +150,13 @@ def main() -> None:
     claims = [
         json.loads(read_at(rev, "reports/tables/claims.json")) for rev in (args.before, args.after)
     ]
-    claims = [[c for c in cl if not c.get("aa_check")] for cl in claims]  # the claim rows
-    held = [sum(c["verdict"] == "holds" for c in cl) for cl in claims]
-    changed = [a["claim"] for a, b in zip(*claims) if a["verdict"] != b["verdict"]]
+    verdicts = [claim_verdicts(cl) for cl in claims]
+    held = [sum(v == "holds" for v in vs.values()) for vs in verdicts]
+    changed = [k for k in verdicts[0] if k in verdicts[1] and verdicts[0][k] != verdicts[1][k]]
     lines += [
         "",
-        f"Paper claims that hold in ours: {held[0]} of {len(claims[0])} before, "
-        f"{held[1]} of {len(claims[1])} after.",
+        f"Paper claims that hold in ours: {held[0]} of {len(verdicts[0])} before, "
+        f"{held[1]} of {len(verdicts[1])} after.",
     ]
     if changed:
         lines += ["", "Claims whose verdict changed:", ""] + [f"- {c}" for c in changed]

@@ -31,6 +31,7 @@ from pathlib import Path
 
 import yaml
 
+from fogl.compute import pool_workers
 from fogl.config import DataConfig, Params, PrepareConfig
 from fogl.data.prepare import prepare_datasets
 from fogl.experiments import Datasets, run_cell
@@ -83,7 +84,7 @@ def parse_sets(pairs: list[str]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--set", action="append", default=[], help="a param, key=value (repeatable)")
-    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--workers", type=int, help="default: compute.workers")
     ap.add_argument("--prepared", default=str(ROOT / "data" / "prepared"), help="prepared data")
     ap.add_argument("--only", help="time only the kinds whose cell label contains this")
     args = ap.parse_args()
@@ -91,6 +92,8 @@ def main() -> None:
     params = ROOT / "params.yaml"
     p = Params.load(params).with_overrides(overrides)
     settings = Settings.from_params(p)
+    if args.workers is None:
+        args.workers = pool_workers(p.section("compute").get("workers", object))
     kinds = defaultdict(list)
     for cells in sweep_groups((0,)).values():
         for c in cells:
@@ -112,14 +115,18 @@ def main() -> None:
             _task, reps, args.workers, _init, (str(params), overrides, str(prepared)), "cells"
         )
         minutes = (time.perf_counter() - t0) / 60
-    rows, cells_s, pretrain_s = [], 0.0, 0.0
+    # A worker pretrains each initial model once per seed and reuses it for every kind that
+    # starts from it: per initial model, the largest extra time of a first run is its cost.
+    rows, cells_s, pretrain = [], 0.0, defaultdict(float)
     for spec in reps:
         first, again = times[spec]
         n = len(kinds[kind(spec)])
         per = first if again is None else again
         cells_s += per * n
-        pretrain_s += 0.0 if again is None else max(first - again, 0.0)
+        if again is not None:
+            pretrain[spec.init] = max(pretrain[spec.init], first - again)
         rows.append((spec, n, per, None if again is None else first - again))
+    pretrain_s = sum(pretrain.values())
     seed_s = cells_s + args.workers * pretrain_s
     n_seeds = len(settings.seeds)
     wall = n_seeds * seed_s / args.workers / 60
@@ -143,8 +150,8 @@ def write_report(rows, overrides, seed_s, pretrain_s, n_seeds, wall, workers, mi
         "",
         f"Command: `python tools/sweep_cost.py{' ' + sets if sets else ''}` ({minutes:.0f} min "
         f"on {machine()}, {workers} workers, one torch thread each). One cell per kind, timed; "
-        "a seed's compute is each kind's time times its count; Exp 4's pretraining is counted "
-        "once per worker.",
+        "a seed's compute is each kind's time times its count; Exp 4's pretraining (per initial "
+        "model, the largest extra time of a first run) is counted once per worker.",
         "",
         f"**A seed: {seed_s:.0f} s of compute; {n_seeds} seeds on {workers} workers: "
         f"{wall:.1f} min of table cells** (the data stages, the focus experiment and the "
