@@ -384,3 +384,20 @@ def test_the_aa_spread_per_column_and_pooled():
     # a decisive A/A difference reads as such (a 5% event, or intervals too narrow)
     shifted = [dict(p, **{"aa:IID": p["aa:IID"] + 10}) for p in per_seed]
     assert aa_summary(shifted)["IID"]["reading"] == "above 0"
+
+
+def test_a_lone_robot_with_nothing_left_to_train_on_scores_nothing_in_that_fold():
+    lone = seed_partition(SETTINGS, DATA, 0, r=1.0)
+    folds = object_folds(pool_rows(lone), CATS, OBJECTS, 2, seed=0)
+    first = CATEGORIES[1]
+    # every object of the first robot category in fold 0: its robot keeps no training image
+    folds = {
+        o: 0 if any(OBJECTS[i] == o and CATS[i] == first for i in range(len(CATS))) else f
+        for o, f in folds.items()
+    }
+    out = unseen_transfer(SETTINGS, DATA, 0, OBJECTS, HELD_OBJECTS, folds, 0)
+    correct, n = np.array(out["correct"]), np.array(out["scored"])
+    row = out["names"].index(first)
+    assert (correct[row] == 0).all() and (n[row] == 0).all()  # no model, nothing scored
+    others = [k for k in range(len(n)) if k != row]
+    assert n[others].sum() > 0 and (correct <= n).all()

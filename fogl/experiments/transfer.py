@@ -125,7 +125,8 @@ def unseen_transfer(
     fold: int,
 ) -> dict:
     """Fold ``fold`` of the transfer matrix on unseen objects for ``seed``: ``names``, and per
-    lone model and category the images ``correct`` and ``scored`` (to pool over the folds)."""
+    lone model and category the images ``correct`` and ``scored`` (``(robots, robots)`` each, to
+    pool over the folds; a row is all zeros where its robot had nothing to train on)."""
     settings = settings.with_seed(seed)
     cats = data.cornell.categories
     held_cats = data.heldout.categories if data.heldout is not None else []
@@ -138,7 +139,15 @@ def unseen_transfer(
         folds,
         fold,
     )
-    partition = {"robots": split.robots, "test": split.test.tolist(), "auxiliary": []}
+    # a robot whose shard holds only the fold's objects has nothing left to train on: it has no
+    # model in this fold, and its row scores nothing (the folds pool per row and column)
+    trained = [k for k, r in enumerate(split.robots) if r["train"]]
+    robots = [split.robots[k] for k in trained]
+    n = len(split.names)
+    correct, scored = np.zeros((n, n), dtype=np.int64), np.zeros((n, n), dtype=np.int64)
+    if not trained:
+        return {"names": split.names, "correct": correct.tolist(), "scored": scored.tolist()}
+    partition = {"robots": robots, "test": split.test.tolist(), "auxiliary": []}
     env = build_environment(
         data.cornell,
         partition,
@@ -155,5 +164,6 @@ def unseen_transfer(
         test_cats += [held_cats[int(j)] for j in split.heldout]
     start = start_state(CellSpec("ensemble", 1.0, seed=seed), env, settings)
     states = lone_models(env, start, settings.rounds)
-    correct, scored = transfer_counts(env.model, states, test, test_cats, split.names)
+    c, per_column = transfer_counts(env.model, states, test, test_cats, split.names)
+    correct[trained], scored[trained] = c, per_column
     return {"names": split.names, "correct": correct.tolist(), "scored": scored.tolist()}
