@@ -61,9 +61,9 @@ model:
   jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)
 
 train:
-  rounds: 6                # communication rounds R (paper: 50); FedAvg IID still gains 7 points
-                           # to 12 rounds and 3 to 24 (reports/convergence.md); 6 is what the time
-                           # allows on CPUs: one seed of all tables took 122 min on two cores
+  rounds: 6                # communication rounds R (paper: 50). What the sweep costs at a budget:
+                           # python tools/sweep_cost.py (reports/sweep_cost.md); what it loses
+                           # against 2x and 4x the rounds: reports/convergence.md
   local_epochs: 3          # local epochs E per round (paper: 5)
   batch_size: 4
   optimizer: adam          # adam | sgd
@@ -117,9 +117,8 @@ fogl:
 
 regressors:                # Exp 5's AlexNet and ResNet-50: their own, smaller budget at this scale
   rounds: 6                # the rounds FOGL needs (a Step 1 that can end by its rule, then Step 2);
-  local_epochs: 1          # 1 epoch: their Oracle then scores AlexNet 49.9 +- 6.3, ResNet-50
-                           # 64.9 +- 30.6 (3 epochs: both 79, at 3x the time: ResNet-50's cells
-                           # would add about 6 h to dvc repro on two cores; reports/backbone_budget.md)
+  local_epochs: 1          # their Oracle at this and other budgets, on the calibration draw:
+                           # reports/backbone_budget.md (dvc repro studies/dvc.yaml:backbone_budget)
   batch_size: 16
   step1_max_rounds: 5      # FOGL's Step-1 cap for them (< rounds)
 
