@@ -109,6 +109,9 @@ def test_claim_checks_reproduce_the_papers_own_figures():
         if c["id"] == "IV.light_drop":  # its text: 10.74 - 2.08; its tables: 10.74 - 2.28
             assert c["paper"] == pytest.approx(c["paper_quoted"] - 0.20, abs=0.01)
             continue
+        if c["id"] == "III.vs_II":  # the same three rows: 1.15; its text's 1.7 mixes in two more
+            assert c["paper"] == pytest.approx(1.15, abs=0.006)
+            continue
         assert c["paper"] == pytest.approx(c["paper_quoted"], abs=0.011), c["id"]
     assert all(c["holds_in_paper"] for c in claims if not c["aa_check"])
     # one seed gives no interval, so nothing is decided
