@@ -10,6 +10,7 @@ from .environment import Environment, Schedule
 from .evaluation import accuracy, ensemble_accuracy
 from .loop import FederationResult, RoundRecord
 from .messages import State
+from .cohort import train_robots
 from .training import local_train
 
 _STREAM_ORACLE = 303
@@ -38,27 +39,19 @@ def train_oracle(
 def train_ensemble(
     env: Environment, start_state: State, schedule: Schedule, progress=None
 ) -> tuple[list[State], list[RoundRecord]]:
-    """Each robot trains alone for ``R * E`` epochs (its optimiser kept); the ensemble
-    averages the robots' raw outputs. Returns the robots' final states and the history."""
+    """Each robot trains alone for ``R * E`` epochs: FedAvg's rounds of local training with the
+    averaging left out (each round from the robot's own model, its optimiser restarted as
+    FedAvg's robots restart theirs), so Ensemble against FedAvg measures the averaging alone. The
+    robots train stacked where they can (:func:`fogl.federated.cohort.train_robots`). The
+    ensemble averages the robots' raw outputs. Returns the robots' final states and the
+    history."""
     model, robots = env.model, env.robots
     states = [start_state] * len(robots)
-    opt_states: list = [None] * len(robots)
     history = []
     steps = range(schedule.rounds)
     for t in progress(steps) if progress else steps:
-        losses = []
-        for k, robot in enumerate(robots):
-            result = local_train(
-                model,
-                states[k],
-                robot.train_data,
-                robot.cfg,
-                robot.rng(t),
-                optimizer_state=opt_states[k],
-                round_idx=t,
-            )
-            states[k], opt_states[k] = result.state, result.optimizer_state
-            losses.append(result.mean_loss)
+        updates = train_robots(model, robots, states, t, prox_mu=0.0)
+        states = [u.state for u in updates]
         acc = ensemble_accuracy(model, states, env.test) if schedule.evaluates(t) else None
-        history.append(RoundRecord(t, acc, float(np.mean(losses)), 0, 0))
+        history.append(RoundRecord(t, acc, float(np.mean([u.mean_loss for u in updates])), 0, 0))
     return states, history

@@ -143,6 +143,18 @@ def test_oracle_and_ensemble_budgets():
     )
 
 
+def test_ensemble_is_each_robots_local_training_without_averaging():
+    # Ensemble's robots: FedAvg's rounds of local training, each from its own last model, with
+    # the optimiser restarted every round; stacked in the simulator, the per-robot loop's states
+    env, s0 = tiny_env(epochs=1)
+    states, _ = train_ensemble(env, s0, Schedule(2, evaluate_every=0))
+    for robot, state in zip(env.robots, states):
+        mine = s0
+        for t in range(2):
+            mine = robot.train(env.model, mine, t, 0.0).state
+        assert_same_states(state, mine, atol=1e-5)
+
+
 @pytest.mark.parametrize("scenario", ["cornell", "jacquard"])
 def test_the_server_set_is_augmented_aux_copies_times_in_both_scenarios(scenario):
     env, _ = tiny_env(scenario=scenario)
