@@ -39,10 +39,12 @@ class OutputEnsemble(GraspModel):
 
 
 def ensemble_from_states(build, states, weights=None) -> OutputEnsemble:
-    """An :class:`OutputEnsemble` of ``build()`` models loaded with ``states``, in eval mode."""
+    """An :class:`OutputEnsemble` of ``build()`` models loaded with ``states``, in eval mode, its
+    weights in the default (contiguous) memory format: torch.export's archive, which
+    ``mlflow.pytorch.log_model`` writes, warns on channels-last weights."""
     members = []
     for s in states:
         m = build()
         m.load_state_dict(s)
         members.append(m)
-    return OutputEnsemble(members, weights).eval()
+    return OutputEnsemble(members, weights).to(memory_format=torch.contiguous_format).eval()

@@ -99,3 +99,20 @@ def test_output_ensemble_of_one_model_is_that_model():
     two = ensemble_from_states(lambda: build_model(cfg), [a.state_dict(), b.state_dict()], [3, 1])
     b.eval()
     assert torch.allclose(two(x), 0.75 * a(x) + 0.25 * b(x), atol=1e-6)
+
+
+def test_output_ensemble_exports_without_warnings(tmp_path):
+    # what mlflow.pytorch.log_model stores (torch.export's pt2 archive), with nothing to warn of
+    import warnings
+
+    from fogl.models.ensemble import ensemble_from_states
+
+    cfg = model_config("grconvnet", 16, channel_size=4)
+    states = [build_model(cfg).state_dict() for _ in range(3)]
+    model = ensemble_from_states(lambda: build_model(cfg), states, [1, 2, 3])
+    x = torch.zeros(1, 4, 16, 16)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        torch.export.save(torch.export.export(model, (x,)), tmp_path / "model.pt2")
+    loaded = torch.export.load(tmp_path / "model.pt2").module()
+    assert torch.allclose(loaded(x), model(x), atol=1e-6)
