@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from .cohort import train_robots
 from .data import GraspData
 from .environment import Environment, Schedule
 from .evaluation import accuracy, ensemble_accuracy
 from .loop import FederationResult, RoundRecord
 from .messages import State
-from .cohort import train_robots
 from .training import local_train
 
 _STREAM_ORACLE = 303
