@@ -58,6 +58,46 @@ def _init(params_path: str, overrides: dict, prepared: str) -> None:
     _W["data"] = Datasets.load(root / "cornell", root / "jacquard", root / "cornell-heldout")
 
 
+def sweep_kinds() -> dict[tuple, list]:
+    """A seed's cells by kind."""
+    kinds = defaultdict(list)
+    for cells in sweep_groups((0,)).values():
+        for c in cells:
+            kinds[kind(c)].append(c)
+    return kinds
+
+
+def table_seconds(seconds: dict[str, float], pretraining: dict[str, float | None], workers: int):
+    """A seed's compute per table stage, from each timed cell's seconds (by its label), its
+    kind's pretraining counted once per worker in the stage that runs it."""
+    timed = {k: max(cs, key=lambda c: c.r).label for k, cs in sweep_kinds().items()}
+    out = {}
+    for group, cells in sweep_groups((0,)).items():
+        labels = [timed[kind(c)] for c in cells]
+        pre = {c.init: pretraining[timed[kind(c)]] or 0.0 for c in cells if c.init != "scratch"}
+        out[group] = sum(seconds[lab] for lab in labels) + workers * sum(pre.values())
+    return out
+
+
+def render(path: Path) -> None:
+    """Write the Markdown report again from its JSON (``--render``)."""
+    d = json.loads(path.read_text())
+    lookup = {s.label: s for cs in sweep_kinds().values() for s in cs}
+    rows = [(lookup[k["cell"]], k["count"], k["seconds"], k["pretraining"]) for k in d["kinds"]]
+    write_report(
+        rows,
+        d["overrides"],
+        d["seed_seconds"],
+        d["pretraining_seconds"],
+        d["seeds"],
+        d["cell_minutes"],
+        d["workers"],
+        d.get("minutes", float("nan")),
+        path.with_suffix(""),
+        d.get("machine"),
+    )
+
+
 def _task(spec) -> tuple:
     t0 = time.perf_counter()
     run_cell(spec, _W["settings"], _W["data"])
@@ -87,6 +127,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, help="default: compute.workers")
     ap.add_argument("--prepared", default=str(ROOT / "data" / "prepared"), help="prepared data")
     ap.add_argument("--only", help="time only the kinds whose cell label contains this")
+    ap.add_argument("--out", default=str(OUT), help="the report, without suffix (.md, .json)")
+    ap.add_argument("--render", help="only write the Markdown report again from this JSON")
     args = ap.parse_args()
     overrides = parse_sets(args.set)
     params = ROOT / "params.yaml"
@@ -94,10 +136,10 @@ def main() -> None:
     settings = Settings.from_params(p)
     if args.workers is None:
         args.workers = pool_workers(p.section("compute").get("workers", object))
-    kinds = defaultdict(list)
-    for cells in sweep_groups((0,)).values():
-        for c in cells:
-            kinds[kind(c)].append(c)
+    if args.render:
+        render(Path(args.render))
+        return
+    kinds = sweep_kinds()
     reps = sorted((max(cs, key=lambda c: c.r) for cs in kinds.values()), key=lambda c: c.label)
     if args.only:
         reps = [c for c in reps if args.only in c.label]
@@ -135,7 +177,9 @@ def main() -> None:
             f"sweep_cost: only the kinds matching {args.only!r}, not a whole seed: "
             f"{seed_s:.0f} s ({', '.join(f'{s.label} {per:.1f} s' for s, _, per, _ in rows)})"
         )
-    write_report(rows, overrides, seed_s, pretrain_s, n_seeds, wall, args.workers, minutes)
+    write_report(
+        rows, overrides, seed_s, pretrain_s, n_seeds, wall, args.workers, minutes, Path(args.out)
+    )
     print(
         f"sweep_cost: {len(reps)} kinds, {sum(len(v) for v in kinds.values())} cells a seed: "
         f"{seed_s:.0f} s of compute a seed; {n_seeds} seeds on {args.workers} workers "
@@ -143,19 +187,38 @@ def main() -> None:
     )
 
 
-def write_report(rows, overrides, seed_s, pretrain_s, n_seeds, wall, workers, minutes) -> None:
+def write_report(
+    rows,
+    overrides,
+    seed_s,
+    pretrain_s,
+    n_seeds,
+    wall,
+    workers,
+    minutes,
+    out: Path = OUT,
+    where: str | None = None,
+) -> None:
+    where = where or machine()
+    per_table = table_seconds(
+        {s.label: per for s, _, per, _ in rows}, {s.label: pre for s, _, _, pre in rows}, workers
+    )
     sets = " ".join(f"--set {k}={v}" for k, v in overrides.items())
+    if out != OUT:
+        sets += f" --out {out.relative_to(ROOT) if out.is_relative_to(ROOT) else out}"
     lines = [
         "# What the table sweep costs",
         "",
         f"Command: `python tools/sweep_cost.py{' ' + sets if sets else ''}` ({minutes:.0f} min "
-        f"on {machine()}, {workers} workers, one torch thread each). One cell per kind, timed; "
+        f"on {where}, {workers} workers, one torch thread each). One cell per kind, timed; "
         "a seed's compute is each kind's time times its count; Exp 4's pretraining (per initial "
         "model, the largest extra time of a first run) is counted once per worker.",
         "",
         f"**A seed: {seed_s:.0f} s of compute; {n_seeds} seeds on {workers} workers: "
         f"{wall:.1f} min of table cells** (the data stages, the focus experiment and the "
-        "tables stage come on top).",
+        "tables stage come on top). Per table stage, a seed: "
+        + ", ".join(f"{g} {v:.0f} s" for g, v in per_table.items())
+        + ".",
         "",
         "| kind (cell timed) | cells a seed | seconds a cell | pretraining (s) | seconds a seed |",
         "|---|---|---|---|---|",
@@ -164,9 +227,9 @@ def write_report(rows, overrides, seed_s, pretrain_s, n_seeds, wall, workers, mi
         pre_text = "" if pre is None else f"{pre:.1f}"
         label = spec.label.replace("|", " · ")  # a "|" would split the Markdown cell
         lines.append(f"| `{label}` | {n} | {per:.1f} | {pre_text} | {n * per:.0f} |")
-    OUT.parent.mkdir(parents=True, exist_ok=True)
-    OUT.with_suffix(".md").write_text("\n".join(lines) + "\n")
-    OUT.with_suffix(".json").write_text(
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.with_suffix(".md").write_text("\n".join(lines) + "\n")
+    out.with_suffix(".json").write_text(
         json.dumps(
             {
                 "overrides": overrides,
@@ -175,6 +238,9 @@ def write_report(rows, overrides, seed_s, pretrain_s, n_seeds, wall, workers, mi
                 "seeds": n_seeds,
                 "workers": workers,
                 "cell_minutes": wall,
+                "minutes": minutes,
+                "machine": where,
+                "table_seconds": per_table,
                 "kinds": [
                     {"cell": s.label, "count": n, "seconds": per, "pretraining": pre}
                     for s, n, per, pre in rows
