@@ -26,6 +26,7 @@ from fogl.experiments.calibration import (
     single_object_categories,
 )
 from fogl.experiments.transfer import transfer_split, unseen_transfer
+from fogl.reporting.claims import slope_over_r
 from fogl.reporting.intervals import Interval, Within, mean_ci
 from fogl.studies.calibration import (
     FAMILY_SIZE,
@@ -38,7 +39,6 @@ from fogl.studies.calibration import (
     aa_summary,
     federated_statistics,
     interval_text,
-    least_squares_slope,
     paper_figures,
     power_row,
     power_table,
@@ -296,7 +296,7 @@ def _fall(fedavg_per_seed: list[list[float]]) -> dict[str, Interval]:
 
 def test_the_slope_is_least_squares_over_r():
     ys = [92.16, 84.67, 69.12, 54.96, 54.35]
-    assert least_squares_slope(ys) == pytest.approx(np.polyfit([0, 0.25, 0.5, 0.75, 1], ys, 1)[0])
+    assert slope_over_r(ys) == pytest.approx(np.polyfit([0, 0.25, 0.5, 0.75, 1], ys, 1)[0])
     paper = paper_figures()
     assert paper["fedavg_slope"] == pytest.approx(-26.3325 / 0.625)
     assert paper["skew_drop"] == pytest.approx(37.81)

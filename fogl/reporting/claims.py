@@ -102,14 +102,14 @@ def _gains(v: Values, table: int, cols, pairs, light: bool = False, col_fmt: str
 _W = (R - R.mean()) / np.sum((R - R.mean()) ** 2)
 
 
-def _slope(ys) -> float:
+def slope_over_r(ys) -> float:
     """The least-squares slope of ``ys`` (one per column of COLUMNS) over r, per unit r."""
     return sum(w * y for w, y in zip(_W, ys))
 
 
 def accuracy_slope(v: Values):
     rows = ("Ensemble", "FedAvg", "FedProx", "FedNova", "FOGL-Avg", "FOGL-Prox", "FOGL-Nova")
-    return _mean(_slope([_get(v, 2, row, c) for c in COLUMNS]) for row in rows)
+    return _mean(slope_over_r([_get(v, 2, row, c) for c in COLUMNS]) for row in rows)
 
 
 def fogl_win_share(v: Values):
@@ -119,7 +119,7 @@ def fogl_win_share(v: Values):
 
 
 def gain_slope(v: Values):
-    return _mean(_slope(_gains(v, 2, COLUMNS, [pair])) for pair in AVERAGE)
+    return _mean(slope_over_r(_gains(v, 2, COLUMNS, [pair])) for pair in AVERAGE)
 
 
 def prox_gain_r1(v: Values):

@@ -75,16 +75,11 @@ class Interval:
 def mean_ci(values: Iterable[float], level: float = LEVEL) -> Interval:
     """Mean and t-interval half-width of the finite ``values``: None and NaN are left out, and
     ``n`` counts what is left (a caller that must say why a value is missing, as the claims do,
-    leaves it out itself before calling)."""
+    leaves it out itself before calling). The same interval as :meth:`Sample.interval`."""
     xs = [float(x) for x in values if x is not None and math.isfinite(x)]
-    n = len(xs)
-    if n == 0:
+    if not xs:
         return Interval(math.nan, math.nan, 0)
-    mean = sum(xs) / n
-    if n == 1:
-        return Interval(mean, math.nan, 1)
-    sd = math.sqrt(sum((x - mean) ** 2 for x in xs) / (n - 1))
-    return Interval(mean, float(stats.t.ppf(0.5 + level / 2, n - 1)) * sd / math.sqrt(n), n)
+    return Sample.of(xs).interval(level)
 
 
 # ----------------------------------------------------------------------------- tests

@@ -80,20 +80,6 @@ def any_untrained(values) -> bool:
     return any(v is not None and v.untrained for row in values for v in row)
 
 
-def seed_values(tables, accuracy: dict[str, float]) -> dict[tuple[int, str, str], float | None]:
-    """One seed's tables as the claims read them: (table, row, column) -> accuracy, None =
-    "-" (``accuracy``: cell label -> that seed's final accuracy)."""
-    out = {}
-    for table in tables:
-        for row in table.rows:
-            for column in table.columns:
-                spec = cell_for(table, row, column)
-                out[(table.number, row, column.name)] = (
-                    None if spec is None else accuracy.get(spec.label)
-                )
-    return out
-
-
 def _fmt(v: Entry | float | None, sep: str = " ± ", dagger: str = DAGGER) -> str:
     if isinstance(v, Entry):
         return v.text(sep, dagger)

@@ -56,7 +56,7 @@ from ..experiments.run import Datasets
 from ..experiments.settings import Settings
 from ..experiments.spec import CellSpec
 from ..experiments.transfer import accuracy_matrix, unseen_transfer
-from ..reporting.claims import AA_VERDICTS, CLAIMS, COLUMNS, R
+from ..reporting.claims import AA_VERDICTS, CLAIMS, COLUMNS, R, slope_over_r
 from ..reporting.intervals import (
     ALPHA,
     Above,
@@ -102,13 +102,6 @@ FAMILY_SIZE = sum(not c.aa for c in CLAIMS)
 POWER_SEEDS = (3, 4, 5, 6, 8, 10)
 
 
-def least_squares_slope(ys: Sequence[float], xs: Sequence[float] = RATIOS) -> float:
-    """The least-squares slope of ``ys`` over ``xs`` (points per unit r)."""
-    x = np.asarray(xs, dtype=float)
-    y = np.asarray(ys, dtype=float)
-    return float(np.sum((x - x.mean()) * y) / np.sum((x - x.mean()) ** 2))
-
-
 def federated_statistics(fedavg: Sequence[float], ensemble_r1: float, oracle: float) -> dict:
     """The federated figures of one seed (or of the paper's Table II) from FedAvg at each of
     Table II's columns, the local Ensemble at r = 1.0 and the Oracle; every difference paired."""
@@ -117,7 +110,7 @@ def federated_statistics(fedavg: Sequence[float], ensemble_r1: float, oracle: fl
     out["ensemble:r=1.0"] = float(ensemble_r1)
     out["fedavg_minus_oracle"] = fed[0] - oracle
     out["skew_drop"] = fed[0] - fed[-1]
-    out["fedavg_slope"] = least_squares_slope(fed)
+    out["fedavg_slope"] = float(slope_over_r(fed))
     out.update({k: b - a for k, a, b in zip(STEPS, fed, fed[1:])})
     out["ensemble_minus_fedavg"] = float(ensemble_r1) - fed[-1]
     return out
