@@ -1,98 +1,166 @@
-"""Oracle and FedAvg (IID and r = 1.0) under a few training settings of about the same compute,
-and one of 3.3 times the compute, written to reports/scale_check.md: the evidence behind the
-default learning-rate schedule, and on whether a larger budget lifts IID above r = 1.0.
+"""What a training budget buys the baselines: the Oracle and FedAvg (IID and r = 1.0) on the
+calibration draw under candidate budgets, with each cell's compute, written to
+reports/scale_check.md. It weighs a budget before it is chosen, on the baseline facts the
+calibration may use, and never trains on or scores the tables' images.
 
-    python tools/scale_check.py
+    python tools/scale_check.py                  # every setting below, seed 0
+    python tools/scale_check.py --seeds 0 1 2 --only "24 px, 6 x 3" --only "32 px, 6 x 5" \
+        --out reports/scale_check_seeds.md
 
 Each setting is a set of params.yaml overrides; every cell is the library's own run_cell (the
-same code the table stages run), in compute.workers processes.
+same code the table stages run), in compute.workers processes, one torch thread each, as the
+sweep runs them. The calibration draw (``dvc repro studies/dvc.yaml:calibration_prepare``) is
+prepared again at a setting's ``prepare.size_px`` where it differs from the committed one. The
+whole sweep's compute at a setting is tools/sweep_cost.py's.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 from fogl.compute import pool_workers
-from fogl.config import Params
+from fogl.config import DataConfig, Params, PrepareConfig
+from fogl.data.prepare import prepare_datasets
 from fogl.experiments import CellSpec
 from fogl.experiments.pool import PoolJob, run_cells
-from fogl.reporting.measurement import binomial_error, test_set_size
+from fogl.reporting.measurement import machine
 
 ROOT = Path(__file__).resolve().parents[1]
-
+RAW = ROOT / "data" / "calibration" / "raw" / "synthetic-cornell"
+PREPARED = ROOT / "data" / "calibration" / "prepared"
 OUT = ROOT / "reports" / "scale_check.md"
+
+CONSTANT = {"train.lr": 0.002, "train.lr_decay": 1.0}  # the paper's non-vanishing rate
+DECAY = {"train.lr": 0.002, "train.lr_decay": 0.75}  # x0.75 a round
 SETTINGS = {
-    "lr 0.002, x0.75 per round (6 x 3)": {"train.lr": 0.002, "train.lr_decay": 0.75},
-    "lr 0.002, constant (6 x 3)": {"train.lr": 0.002, "train.lr_decay": 1.0},
-    "lr 0.005, x0.9 per round (6 x 3)": {"train.lr": 0.005, "train.lr_decay": 0.9},
-    "lr 0.01, x0.9 per round (6 x 3)": {"train.lr": 0.01, "train.lr_decay": 0.9},
-    "lr 0.005, x0.9 per round (9 x 2)": {
-        "train.lr": 0.005,
-        "train.lr_decay": 0.9,
-        "train.rounds": 9,
+    "32 px, 6 x 3, lr x0.75 a round": DECAY,
+    "32 px, 6 x 5": {**CONSTANT, "train.local_epochs": 5},
+    "32 px, 20 x 5": {**CONSTANT, "train.rounds": 20, "train.local_epochs": 5},
+    "32 px, 4 channels, 6 x 3, lr x0.75 a round": {**DECAY, "model.channel_size": 4},
+    "24 px, 6 x 3, lr x0.75 a round": {**DECAY, "prepare.size_px": 24},
+    "24 px, 4 channels, 6 x 3, lr x0.75 a round": {
+        **DECAY,
+        "prepare.size_px": 24,
+        "model.channel_size": 4,
+    },
+    "24 px, 4 channels, 6 x 5": {
+        **CONSTANT,
+        "prepare.size_px": 24,
+        "model.channel_size": 4,
+        "train.local_epochs": 5,
+    },
+    "24 px, 6 x 2": {**CONSTANT, "prepare.size_px": 24, "train.local_epochs": 2},
+    "24 px, 6 x 1": {**CONSTANT, "prepare.size_px": 24, "train.local_epochs": 1},
+    "16 px, 6 x 3": {**CONSTANT, "prepare.size_px": 16, "train.local_epochs": 3},
+    "16 px, 6 x 2": {**CONSTANT, "prepare.size_px": 16, "train.local_epochs": 2},
+    "16 px, 6 x 2, batch 2": {
+        **CONSTANT,
+        "prepare.size_px": 16,
         "train.local_epochs": 2,
-    },
-    "lr 0.002, x0.75 per round, batch 2 (6 x 3)": {
-        "train.lr": 0.002,
-        "train.lr_decay": 0.75,
         "train.batch_size": 2,
-    },
-    "lr 0.004, x0.75 per round, batch 8 (6 x 3)": {
-        "train.lr": 0.004,
-        "train.lr_decay": 0.75,
-        "train.batch_size": 8,
-    },
-    "lr 0.001, x0.75 per round (6 x 3)": {"train.lr": 0.001, "train.lr_decay": 0.75},
-    # fewer, longer rounds (local models drift further); the Step-1 cap only has to fit the budget
-    "lr 0.002, x0.56 per round (3 x 6)": {
-        "train.lr": 0.002,
-        "train.lr_decay": 0.56,
-        "train.rounds": 3,
-        "train.local_epochs": 6,
-        "fogl.step1_max_rounds": 1,
-    },
-    "lr 0.002, x0.9 per round (20 x 3: 3.3x the compute)": {
-        "train.lr": 0.002,
-        "train.lr_decay": 0.9,
-        "train.rounds": 20,
     },
 }
 CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.0))
 
 
-def main() -> None:
-    workers = pool_workers(
-        Params.load(ROOT / "params.yaml").section("compute").get("workers", object)
-    )
-    rows = []
-    for name, overrides in SETTINGS.items():
-        job = PoolJob(
-            str(ROOT / "params.yaml"),
-            str(ROOT / "data/prepared/cornell"),
-            overrides=tuple(overrides.items()),
-            heldout_dir=str(ROOT / "data/prepared/cornell-heldout"),  # the tables' test set
+def prepared_at(size: int, tmp: Path, params: Params) -> Path:
+    """The calibration draw prepared at ``size`` px (the committed folder where it matches)."""
+    meta = json.loads((PREPARED / "cornell" / "meta.json").read_text())
+    if meta["size_px"] == size:
+        return PREPARED
+    out = tmp / f"{size}px"
+    if not (out / "cornell" / "meta.json").is_file():
+        p = params.with_overrides({"prepare.size_px": size})
+        data = replace(DataConfig.from_params(p), cornell_dir=RAW)  # its heldout/ beside it
+        prepare_datasets(
+            data,
+            PrepareConfig.from_params(p),
+            out / "cornell",
+            out / "cornell-heldout",
+            out / "jacquard",
         )
-        results = run_cells(CELLS, job, workers, desc=name)
-        rows.append((name, [r.accuracy for r in results], sum(r.seconds for r in results)))
-    n_test = test_set_size(ROOT)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument(
+        "--only",
+        action="append",
+        help="run only the settings whose name contains this (repeatable)",
+    )
+    ap.add_argument("--out", default=str(OUT), help="the report (Markdown)")
+    args = ap.parse_args()
+    params = Params.load(ROOT / "params.yaml")
+    workers = pool_workers(params.section("compute").get("workers", object))
+    settings = {
+        k: v for k, v in SETTINGS.items() if not args.only or any(o in k for o in args.only)
+    }
+    specs = [replace(c, seed=s) for s in args.seeds for c in CELLS]
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="scale-check-") as tmp:
+        for name, overrides in settings.items():
+            size = overrides.get("prepare.size_px", PrepareConfig.from_params(params).size_px)
+            root = prepared_at(size, Path(tmp), params)
+            job = PoolJob(
+                str(ROOT / "params.yaml"),
+                str(root / "cornell"),
+                overrides=tuple({**overrides, "train.evaluate_every": 1000}.items()),
+                heldout_dir=str(root / "cornell-heldout"),
+            )
+            results = run_cells(specs, job, workers, desc=name)
+            rows.append((name, results))
+            print(
+                f"scale_check: {name}: "
+                + ", ".join(
+                    f"{r.spec.label.split('|')[0]} {r.spec.r} {r.accuracy:.1f}" for r in results
+                ),
+                flush=True,
+            )
+    n_seeds = len(args.seeds)
     lines = [
-        "# Training settings of equal compute (and one larger budget): Oracle and FedAvg",
+        "# What a training budget buys the baselines (calibration draw)",
         "",
-        "Command: `python tools/scale_check.py` (default scale otherwise, including "
-        "train.precision). Grasp accuracy on the test set (%); "
-        f"{n_test} test images, so one cell's binomial standard error is about "
-        f"{binomial_error(n_test):.0f} points.",
+        f"Command: `python tools/scale_check.py --seeds {' '.join(map(str, args.seeds))}"
+        + "".join(f' --only "{o}"' for o in args.only or ())
+        + (f" --out {args.out}" if Path(args.out) != OUT else "")
+        + "` "
+        f"({machine()}). Grasp accuracy (%) on the calibration draw's test split and held-out "
+        f"views (generator seed {params.section('calibration').get('generate_seed', int)}, "
+        "never the tables' images), "
+        + (
+            f"the mean over seeds {args.seeds}; "
+            if n_seeds > 1
+            else f"seed {args.seeds[0]} alone (exploratory: no interval); "
+        )
+        + "rounds x local epochs, Adam at 0.002 (constant unless said), batch 4 unless said, "
+        "GR-ConvNet at 8 channels unless said, the test set scored at the last round only. "
+        "*FedAvg cell*: the mean compute of one FedAvg cell (s, one torch thread, two cells "
+        "side by side), the cheapest cell of the sweep (tools/sweep_cost.py gives a whole "
+        "seed's).",
         "",
-        "| setting (rounds x local epochs) | Oracle | FedAvg IID | FedAvg r=1.0 "
-        "| IID minus r=1.0 | compute (s) |",
+        "| setting | Oracle | FedAvg IID | FedAvg r = 1.0 | IID minus r = 1.0 | FedAvg cell (s) |",
         "|---|---|---|---|---|---|",
     ]
-    for name, (oracle, iid, r1), seconds in rows:
+    for name, results in rows:
+        acc = {}
+        for r in results:
+            acc.setdefault((r.spec.method, r.spec.r), []).append(r.accuracy)
+        mean = {k: sum(v) / len(v) for k, v in acc.items()}
+        fedavg_s = [r.seconds for r in results if r.spec.method == "fedavg"]
+        o, iid, r1 = mean[("oracle", 0.0)], mean[("fedavg", 0.0)], mean[("fedavg", 1.0)]
         lines.append(
-            f"| {name} | {oracle:.2f} | {iid:.2f} | {r1:.2f} | {iid - r1:+.2f} | {seconds:.0f} |"
+            f"| {name} | {o:.1f} | {iid:.1f} | {r1:.1f} | {iid - r1:+.1f} "
+            f"| {sum(fedavg_s) / len(fedavg_s):.0f} |"
         )
-    OUT.write_text("\n".join(lines) + "\n")
-    print(f"scale_check: {len(rows)} settings; report {OUT}")
+    out = Path(args.out)
+    out.write_text("\n".join(lines) + "\n")
+    print(f"scale_check: {len(rows)} settings; report {out}")
 
 
 if __name__ == "__main__":
