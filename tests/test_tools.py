@@ -139,3 +139,20 @@ def test_precision_check_reads_both_claims_layouts():
     ]
     assert claim_verdicts(earlier) == {"Table II: a": "holds", "Table III: b": "not"}
     assert claim_verdicts(current) == {"II.falls": "inconclusive"}  # matched by id, A/A left out
+
+
+def test_sweep_cost_adds_each_table_stages_cells_and_its_pretraining_once_per_worker():
+    from fogl.experiments.paper import sweep_groups
+    from tools.sweep_cost import kind, sweep_kinds, table_seconds
+
+    timed = {k: max(cs, key=lambda c: c.r) for k, cs in sweep_kinds().items()}
+    seconds = {s.label: 1.0 for s in timed.values()}  # every cell one second
+    pretraining = {s.label: (10.0 if s.init != "scratch" else None) for s in timed.values()}
+    per_table = table_seconds(seconds, pretraining, workers=2)
+    groups = sweep_groups((0,))
+    assert set(per_table) == set(groups)
+    for group, cells in groups.items():
+        inits = {c.init for c in cells if c.init != "scratch"}  # each pretrained once per worker
+        assert per_table[group] == len(cells) + 2 * 10.0 * len(inits), group
+    assert sum(len(c) for c in groups.values()) == sum(len(v) for v in sweep_kinds().values())
+    assert all(kind(c) in timed for cs in groups.values() for c in cs)
