@@ -27,6 +27,7 @@ from fogl.config import DataConfig, Params, PrepareConfig
 from fogl.data.prepare import prepare_datasets
 from fogl.experiments import CellSpec
 from fogl.experiments.pool import PoolJob, run_cells
+from fogl.reporting.intervals import mean_ci
 from fogl.reporting.measurement import machine
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,6 +85,12 @@ def prepared_at(size: int, tmp: Path, params: Params) -> Path:
             out / "jacquard",
         )
     return out
+
+
+def _text(values: list[float], sign: str = "") -> str:
+    """One seed's value, or the mean over seeds ± its 95% interval (one decimal)."""
+    iv = mean_ci(values)
+    return f"{iv.mean:{sign}.1f}" + ("" if iv.n < 2 else f" ± {iv.half_width:.1f}")
 
 
 def main() -> None:
@@ -149,15 +156,13 @@ def main() -> None:
     ]
     for name, results in rows:
         acc = {}
-        for r in results:
+        for r in results:  # in seed order
             acc.setdefault((r.spec.method, r.spec.r), []).append(r.accuracy)
-        mean = {k: sum(v) / len(v) for k, v in acc.items()}
+        o, iid, r1 = acc[("oracle", 0.0)], acc[("fedavg", 0.0)], acc[("fedavg", 1.0)]
+        gap = [a - b for a, b in zip(iid, r1)]
         fedavg_s = [r.seconds for r in results if r.spec.method == "fedavg"]
-        o, iid, r1 = mean[("oracle", 0.0)], mean[("fedavg", 0.0)], mean[("fedavg", 1.0)]
-        lines.append(
-            f"| {name} | {o:.1f} | {iid:.1f} | {r1:.1f} | {iid - r1:+.1f} "
-            f"| {sum(fedavg_s) / len(fedavg_s):.0f} |"
-        )
+        cells = " | ".join([_text(o), _text(iid), _text(r1), _text(gap, "+")])
+        lines.append(f"| {name} | {cells} | {sum(fedavg_s) / len(fedavg_s):.0f} |")
     out = Path(args.out)
     out.write_text("\n".join(lines) + "\n")
     print(f"scale_check: {len(rows)} settings; report {out}")
