@@ -25,7 +25,12 @@ def progress(desc: str, unit: str = "round"):
     return lambda items: tqdm(items, desc=desc, unit=unit, leave=False, mininterval=1.0)
 
 
+_RECEIVED: list[int] = []  # the stopping signals received (some C extensions, Ray among them,
+# turn the exception a handler raises into a bare KeyboardInterrupt on its way out)
+
+
 def _terminate(signum, frame):
+    _RECEIVED.append(signum)
     raise Terminated(signum)
 
 
@@ -104,7 +109,7 @@ def run(main: Callable[[], None]) -> None:
         print(f"error: {e}", file=sys.stderr)
         sys.exit(2)
     except KeyboardInterrupt as e:
-        signum = e.signum if isinstance(e, Terminated) else signal.SIGINT
+        signum = e.signum if isinstance(e, Terminated) else (_RECEIVED or [signal.SIGINT])[0]
         print(
             f"stopped by signal {signum}; this stage's partial outputs were removed",
             file=sys.stderr,
