@@ -396,6 +396,7 @@ stages:
       - compute.device
       - compute.deterministic
       - tracking.mlflow
+      - tracking.uri
     metrics:
       - reports/metrics.json:
           cache: false
@@ -433,6 +434,7 @@ stages:
         - fogl/errors.py
         - fogl/experiments/__init__.py
         - fogl/experiments/cache.py
+        - fogl/experiments/cluster.py
         - fogl/experiments/paper.py
         - fogl/experiments/pool.py
         - fogl/experiments/run.py

@@ -131,7 +131,12 @@ compute:
   torch_threads: 1         # per worker process
   device: auto             # auto (CUDA where there is a GPU, else the CPU) | cpu | cuda
   deterministic: true      # on CUDA: deterministic kernels, so a seed gives the same numbers
+  backend: local           # local: the table cells in a process pool on this machine | ray: as
+                           # tasks on a running Ray cluster (docs/cluster.md)
+  ray_address: auto        # ray: auto (the cluster this machine is a node of) or host:port
 
 tracking:
-  mlflow: true             # log every cell and focus run to MLflow (sqlite:///<repo>/mlflow.db)
+  mlflow: true             # log every cell and focus run to MLflow
+  uri: ""                  # the tracking store; "": sqlite:///<repo>/mlflow.db (or MLFLOW_TRACKING_URI);
+                           # a server, e.g. http://head:5000, for a Ray cluster (docs/cluster.md)
   max_model_mb: 20         # save a cell's final state dicts (DVC output + MLflow artifact) up to this size

@@ -8,6 +8,7 @@ batches are index views of tensors already there. Decoding grasps and the metric
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import torch
 
@@ -65,3 +66,66 @@ def own_gpu(worker: int) -> None:
     gpus = gpu_ids()
     if gpus:
         os.environ["CUDA_VISIBLE_DEVICES"] = gpus[worker % len(gpus)]
+
+
+BACKENDS = ("local", "ray")
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
+
+
+@dataclass(frozen=True)
+class Backend:
+    """Where a table stage runs its cells (the ``compute`` section)."""
+
+    name: str = "local"  # local: a process pool on this machine | ray: tasks on a Ray cluster
+    workers: int = 1  # local: processes side by side (compute.workers)
+    ray_address: str = "auto"  # ray: "auto" (the cluster this machine is a node of) or host:port
+
+    @classmethod
+    def from_params(cls, p) -> Backend:
+        """``p``: the params (fogl.config.Params); a bad value names its key."""
+        c = p.section("compute")
+        name = c.get("backend", str, choices=BACKENDS)
+        address = c.get("ray_address", str)
+        if address != "auto":
+            ray_host_port(address, f"{p.source}: compute.ray_address")
+        return cls(
+            name, pool_workers(c.get("workers", object), f"{p.source}: compute.workers"), address
+        )
+
+    @property
+    def remote(self) -> bool:
+        """A Ray head on another machine (an address whose host is not this machine's loopback)."""
+        return (
+            self.name == "ray"
+            and self.ray_address != "auto"
+            and (ray_host_port(self.ray_address)[0] not in LOOPBACK)
+        )
+
+
+def ray_host_port(address: str, key: str = "compute.ray_address") -> tuple[str, int]:
+    """``host:port`` split, or an error naming ``key``."""
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or not port.isdigit() or not 0 < int(port) < 65536:
+        raise ConfigError(f"{key} = {address!r}: expected 'auto' or host:port (e.g. head:6379)")
+    return host.strip("[]"), int(port)
+
+
+def file_store(uri: str) -> bool:
+    """Whether ``uri`` is a store in this machine's files ("" is the repository's sqlite file);
+    an MLflow server (http, https) or a database server is not."""
+    uri = uri or os.environ.get("MLFLOW_TRACKING_URI", "")
+    scheme = uri.split(":", 1)[0] if ":" in uri else ""
+    return scheme in ("", "sqlite", "file")
+
+
+def check_store_for(backend, uri: str, source: str) -> None:
+    """Runs of a cluster whose head is another machine go to a tracking server, which every
+    machine of it can reach: a file store there would hold runs only on the machine that ran
+    the stage. ``backend``: fogl.compute.Backend; ``uri``: tracking.uri."""
+    if backend.remote and file_store(uri):
+        raise ConfigError(
+            f"{source}: compute.backend = 'ray' with compute.ray_address = "
+            f"{backend.ray_address!r} (another machine) needs tracking.uri to name an MLflow "
+            f"server (e.g. http://head:5000, started with `mlflow server`), not a file store "
+            f"(tracking.uri = {uri!r})"
+        )

@@ -3,7 +3,8 @@
 Every cell (and every focus run) becomes one MLflow run with its parameters, per-round metrics
 (logged in batches), the FOGL Step-1 record and heatmap, and the final models; FOGL runs get
 nested runs for Step 1 and each Step-2 cluster. Tags carry the git commit, the DVC stage and the
-DVC experiment name (``DVC_EXP_NAME``). The default store is ``sqlite:///<repo>/mlflow.db`` with
+DVC experiment name (``DVC_EXP_NAME``). ``tracking.uri`` names the store (:func:`use_store`: an
+MLflow server for a cluster, docs/cluster.md); the default is ``sqlite:///<repo>/mlflow.db`` with
 artifacts in ``<repo>/mlartifacts``, where ``<repo>`` is the repository DVC runs for (also for
 ``--temp`` and queued experiments, see :func:`repo_root`), so every run logs into the one store.
 Only the stage's main process writes to the store.
@@ -22,6 +23,8 @@ import tempfile
 import time
 import urllib.request
 from pathlib import Path
+
+from .compute import file_store
 
 EXPERIMENT = "fogl"
 
@@ -63,6 +66,15 @@ def default_tracking_uri(root: Path | None = None) -> str:
     return f"sqlite:///{((root or repo_root()) / 'mlflow.db').resolve()}"
 
 
+_STORE: dict = {}  # "uri": the store tracking.uri names, set by use_store
+
+
+def use_store(uri: str) -> None:
+    """Log into ``uri`` (``tracking.uri``) from now on in this process; "" keeps the default
+    (``MLFLOW_TRACKING_URI``, else the repository's sqlite store)."""
+    _STORE["uri"] = uri
+
+
 def _quiet() -> None:
     import logging
 
@@ -79,11 +91,18 @@ def init_store(
     import mlflow
 
     root = root or repo_root()
-    uri = uri or os.environ.get("MLFLOW_TRACKING_URI") or default_tracking_uri(root)
+    uri = (
+        uri
+        or _STORE.get("uri")
+        or os.environ.get("MLFLOW_TRACKING_URI")
+        or default_tracking_uri(root)
+    )
     with _store_lock(root):
         mlflow.set_tracking_uri(uri)
         exp = mlflow.get_experiment_by_name(experiment)
         if exp is None:
+            if not file_store(uri):  # a server keeps the artifacts where it was told to
+                return mlflow.create_experiment(experiment)
             artifacts = (root / "mlartifacts").resolve()
             artifacts.mkdir(parents=True, exist_ok=True)
             return mlflow.create_experiment(experiment, artifact_location=artifacts.as_uri())

@@ -1,6 +1,7 @@
 """Stage `cells@<table>`: one table's cells (those no earlier table ran, see
 fogl.experiments.paper.sweep_groups), once per seed, in a process pool (compute.workers
-processes, one torch thread each), each run logged to MLflow.
+processes, one torch thread each) or as tasks on a Ray cluster (compute.backend: ray,
+docs/cluster.md), each run logged to MLflow (tracking.uri).
 
 Reads: seeds, partition, prepare.size_px, model, train, regressors, fedprox, distill, server, fogl,
 pretrain, compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/,
@@ -12,10 +13,11 @@ import sys
 from pathlib import Path
 
 from fogl.cli import run
-from fogl.compute import pool_workers
+from fogl.compute import Backend, check_store_for
 from fogl.config import Params
 from fogl.errors import ConfigError
 from fogl.experiments.cache import CellCache
+from fogl.experiments.cluster import RayCluster
 from fogl.experiments.paper import sweep_groups
 from fogl.experiments.pool import PoolJob, run_cells
 from fogl.experiments.settings import Settings
@@ -28,14 +30,16 @@ TIMING = Path("results/timing")
 
 def read_params(p: Params) -> dict:
     tracking = p.section("tracking")
-    return {
+    cfg = {
         "settings": Settings.from_params(p),
-        "workers": pool_workers(
-            p.section("compute").get("workers", object), f"{p.source}: compute.workers"
-        ),
+        "backend": Backend.from_params(p),
+        "device": p.section("compute").get("device", str),
         "mlflow": tracking.get("mlflow", bool),
+        "uri": tracking.get("uri", str),
         "max_model_mb": tracking.get("max_model_mb", float, low=0.0),
     }
+    check_store_for(cfg["backend"], cfg["uri"], p.source)
+    return cfg
 
 
 def main() -> None:
@@ -45,8 +49,12 @@ def main() -> None:
     if group not in groups:
         raise ConfigError(f"unknown cell group {group!r}; known: {', '.join(groups)}")
 
+    settings, backend, cluster = cfg["settings"], cfg["backend"], None
+    if backend.name == "ray":
+        cluster = RayCluster.join(backend, settings, cfg["device"])
+        settings = cluster.settings
     # finished cells are kept across runs: a stopped or failed stage redoes only the rest
-    cache = CellCache(cfg["settings"], (CORNELL, JACQUARD, HELDOUT), cfg["max_model_mb"])
+    cache = CellCache(settings, (CORNELL, JACQUARD, HELDOUT), cfg["max_model_mb"])
 
     def on_result(result):
         if cfg["mlflow"]:
@@ -54,11 +62,12 @@ def main() -> None:
 
             files = [Path(f) for f in result.model_files]
             tags = {"cell_digest": cache.key(result.spec)}  # one run per cell, never duplicated
-            log_cell(result, cfg["settings"], f"cells@{group}", files, extra_tags=tags)
+            log_cell(result, settings, f"cells@{group}", files, extra_tags=tags)
 
     if cfg["mlflow"]:
-        from fogl.tracking import init_store
+        from fogl.tracking import init_store, use_store
 
+        use_store(cfg["uri"])
         init_store()  # once, before the pool: only this process writes to the store
     models_root, cells_root = Path("results/models") / group, Path("results/cells") / group
     with atomic_dir(models_root) as models, atomic_dir(cells_root) as out:
@@ -70,7 +79,9 @@ def main() -> None:
             max_model_mb=cfg["max_model_mb"],
             heldout_dir=str(HELDOUT),
         )
-        results = run_cells(groups[group], job, cfg["workers"], on_result, group, cache)
+        results = run_cells(
+            groups[group], job, backend.workers, on_result, group, cache, cluster and cluster.run
+        )
         records = [
             r.summary() | {"history": r.history, "fogl": r.fogl, "models_note": r.models_note}
             for r in results

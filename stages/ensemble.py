@@ -2,8 +2,8 @@
 each seed, compare with the base algorithm (the gain paired by seed: mean and 95% interval),
 write the focus metrics and plots, log both runs of every seed to MLflow.
 
-Reads: seeds, the focus params, the simulation sections and tracking.mlflow; data/shards and the
-baseline, step1 and step2 outputs
+Reads: seeds, the focus params, the simulation sections, tracking.mlflow and tracking.uri;
+data/shards and the baseline, step1 and step2 outputs
 Writes: reports/metrics.json, reports/focus/curves.csv, reports/figures/focus_cross_evaluation.png
 """
 
@@ -34,7 +34,8 @@ HEATMAP = Path("reports/figures/focus_cross_evaluation.png")
 
 
 def read_params(p: Params):
-    return (*focus_settings(p), p.section("tracking").get("mlflow", bool))
+    tracking = p.section("tracking")
+    return (*focus_settings(p), tracking.get("mlflow", bool), tracking.get("uri", str))
 
 
 def evaluate_seed(focus, mlflow: bool) -> tuple[dict, list[list], dict]:
@@ -101,7 +102,11 @@ def evaluate_seed(focus, mlflow: bool) -> tuple[dict, list[list], dict]:
 
 
 def main() -> None:
-    spec, settings, mlflow = read_params(Params.load())
+    spec, settings, mlflow, uri = read_params(Params.load())
+    if mlflow:
+        from fogl.tracking import use_store
+
+        use_store(uri)
     per_seed, curves, first = [], [], None
     for focus in focus_runs(spec, settings):
         metrics, curve, drawn = evaluate_seed(focus, mlflow)

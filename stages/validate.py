@@ -13,7 +13,7 @@ import os
 from pathlib import Path
 
 from fogl.cli import run
-from fogl.compute import pool_workers
+from fogl.compute import Backend, check_store_for
 from fogl.config import (
     CalibrationConfig,
     DataConfig,
@@ -40,10 +40,11 @@ def read_params(p: Params) -> DataConfig:
     PartitionConfig.from_params(p)
     non_iid_ratio(p)
     focus_settings(p)  # the focus cell (r, algorithm, ...) and every simulation section
-    pool_workers(p.section("compute").get("workers", object), f"{p.source}: compute.workers")
+    backend = Backend.from_params(p)
     tracking = p.section("tracking")
     tracking.get("mlflow", bool)
     tracking.get("max_model_mb", float, low=0.0)
+    check_store_for(backend, tracking.get("uri", str), p.source)
     return DataConfig.from_params(p)
 
 

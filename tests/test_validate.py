@@ -44,6 +44,14 @@ def test_the_repositorys_params_are_valid(tmp_path):
         ("prepare.size_px", 30, "size"),
         ("fogl.step1_max_rounds", 6, "step1_max_rounds"),
         ("tracking.mlflow", "yes", "tracking.mlflow"),
+        ("tracking.uri", 5000, "tracking.uri"),
+        ("compute.backend", "slurm", "compute.backend"),
+        (
+            "compute.ray_address",
+            "head",
+            r"compute.ray_address = 'head': expected 'auto' or host:port",
+        ),
+        ("compute.ray_address", "head:0", "compute.ray_address"),
         ("calibration.generate_seed", -1, "calibration.generate_seed"),
         ("calibration.object_folds", 1, "calibration.object_folds"),
     ],
@@ -77,3 +85,29 @@ def test_bandwidth_is_a_number_or_estimate(tmp_path, value):
 def test_bad_bandwidth_names_its_key(tmp_path, value):
     with pytest.raises(ConfigError, match="fogl.bandwidth"):
         validate.read_params(_params(tmp_path, **{"fogl.bandwidth": value}))
+
+
+@pytest.mark.parametrize(
+    "uri", ["", "sqlite:///tmp/mlflow.db", "file:///tmp/mlruns", "/tmp/mlruns"]
+)
+def test_a_remote_ray_head_needs_a_tracking_server(tmp_path, uri):
+    p = _params(
+        tmp_path,
+        **{"compute.backend": "ray", "compute.ray_address": "10.0.0.7:6379", "tracking.uri": uri},
+    )
+    with pytest.raises(ConfigError, match=r"compute.ray_address = '10.0.0.7:6379'.*tracking.uri"):
+        validate.read_params(p)
+
+
+@pytest.mark.parametrize(
+    "address, uri",
+    [
+        ("10.0.0.7:6379", "http://10.0.0.7:5000"),  # a server every machine reaches
+        ("127.0.0.1:6379", ""),  # a cluster on this machine
+        ("auto", ""),
+    ],
+)
+def test_ray_with_a_server_or_a_cluster_here_is_valid(tmp_path, monkeypatch, address, uri):
+    monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
+    changes = {"compute.backend": "ray", "compute.ray_address": address, "tracking.uri": uri}
+    validate.read_params(_params(tmp_path, **changes))

@@ -3,12 +3,13 @@ one summary line per cell, and each cell's final models saved beside its results
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import multiprocessing.connection as mp_connection
 import signal
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -245,6 +246,10 @@ def summary_line(res: CellResult) -> str:
     return line
 
 
+# (specs, order, job) -> (i, result of specs[i]) for each i of order as it finishes, elsewhere
+Runner = Callable[[Sequence[CellSpec], list[int], PoolJob], Iterator[tuple[int, CellResult]]]
+
+
 def run_cells(
     specs: Sequence[CellSpec],
     job: PoolJob,
@@ -252,8 +257,10 @@ def run_cells(
     on_result: Callable[[CellResult], None] | None = None,
     desc: str = "cells",
     cache: CellCache | None = None,
+    elsewhere: Runner | None = None,
 ) -> list[CellResult]:
-    """Run ``specs`` in ``workers`` processes; results come back in the order of ``specs``.
+    """Run ``specs`` in ``workers`` processes, or ``elsewhere`` (on a Ray cluster:
+    fogl.experiments.cluster.RayCluster.run); results come back in the order of ``specs``.
 
     ``on_result`` sees each result as it arrives (logging). One summary line per cell is printed
     as it finishes. With a ``cache``, cells it holds are taken from it (their models copied into
@@ -280,7 +287,11 @@ def run_cells(
             if res is not None:
                 done(i, res, kept=True)
         order = [i for i in order if i not in results]
-    if order and (workers <= 1 or len(order) <= 1):
+    if order and elsewhere is not None:
+        with contextlib.closing(elsewhere(specs, order, job)) as finished:
+            for i, res in finished:  # closed on an interruption: the cluster's tasks cancelled
+                done(i, res)
+    elif order and (workers <= 1 or len(order) <= 1):
         _init(job)
         for i in order:
             done(i, _run(specs[i]))
