@@ -111,3 +111,13 @@ def test_ray_with_a_server_or_a_cluster_here_is_valid(tmp_path, monkeypatch, add
     monkeypatch.delenv("MLFLOW_TRACKING_URI", raising=False)
     changes = {"compute.backend": "ray", "compute.ray_address": address, "tracking.uri": uri}
     validate.read_params(_params(tmp_path, **changes))
+
+
+def test_an_empty_tracking_uri_means_mlflows_own_setting(tmp_path, monkeypatch):
+    # tracking.uri "" defers to MLFLOW_TRACKING_URI, so a server named there is a server
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", "http://10.0.0.7:5000")
+    changes = {"compute.backend": "ray", "compute.ray_address": "10.0.0.7:6379"}
+    validate.read_params(_params(tmp_path, **changes))
+    monkeypatch.setenv("MLFLOW_TRACKING_URI", "sqlite:///tmp/mlflow.db")
+    with pytest.raises(ConfigError, match="tracking.uri"):
+        validate.read_params(_params(tmp_path, **changes))
