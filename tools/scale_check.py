@@ -17,14 +17,13 @@ whole sweep's compute at a setting is tools/sweep_cost.py's.
 from __future__ import annotations
 
 import argparse
-import json
 import tempfile
 from dataclasses import replace
 from pathlib import Path
 
 from fogl.compute import pool_workers
 from fogl.config import DataConfig, Params, PrepareConfig
-from fogl.data.prepare import prepare_datasets
+from fogl.data.prepare import prepared_at_size
 from fogl.experiments import CellSpec
 from fogl.experiments.pool import PoolJob, run_cells
 from fogl.reporting.intervals import mean_ci
@@ -70,21 +69,9 @@ CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.
 
 def prepared_at(size: int, tmp: Path, params: Params) -> Path:
     """The calibration draw prepared at ``size`` px (the committed folder where it matches)."""
-    meta = json.loads((PREPARED / "cornell" / "meta.json").read_text())
-    if meta["size_px"] == size:
-        return PREPARED
-    out = tmp / f"{size}px"
-    if not (out / "cornell" / "meta.json").is_file():
-        p = params.with_overrides({"prepare.size_px": size})
-        data = replace(DataConfig.from_params(p), cornell_dir=RAW)  # its heldout/ beside it
-        prepare_datasets(
-            data,
-            PrepareConfig.from_params(p),
-            out / "cornell",
-            out / "cornell-heldout",
-            out / "jacquard",
-        )
-    return out
+    p = params.with_overrides({"prepare.size_px": size})
+    data = replace(DataConfig.from_params(p), cornell_dir=RAW)  # its heldout/ beside it
+    return prepared_at_size(PREPARED, data, PrepareConfig.from_params(p), tmp / f"{size}px")
 
 
 def _text(values: list[float], sign: str = "") -> str:

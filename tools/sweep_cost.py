@@ -33,7 +33,7 @@ import yaml
 
 from fogl.compute import pool_workers
 from fogl.config import DataConfig, Params, PrepareConfig
-from fogl.data.prepare import prepare_datasets
+from fogl.data.prepare import prepared_at_size
 from fogl.experiments import Datasets, run_cell
 from fogl.experiments.paper import sweep_groups
 from fogl.experiments.pool import study_results
@@ -67,10 +67,15 @@ def sweep_kinds() -> dict[tuple, list]:
     return kinds
 
 
+def timed_cell(cells: list):
+    """The cell a kind is timed by: the one at the largest r (its robots' shares most unequal)."""
+    return max(cells, key=lambda c: c.r)
+
+
 def table_seconds(seconds: dict[str, float], pretraining: dict[str, float | None], workers: int):
     """A seed's compute per table stage, from each timed cell's seconds (by its label), its
     kind's pretraining counted once per worker in the stage that runs it."""
-    timed = {k: max(cs, key=lambda c: c.r).label for k, cs in sweep_kinds().items()}
+    timed = {k: timed_cell(cs).label for k, cs in sweep_kinds().items()}
     out = {}
     for group, cells in sweep_groups((0,)).items():
         labels = [timed[kind(c)] for c in cells]
@@ -140,18 +145,13 @@ def main() -> None:
         render(Path(args.render))
         return
     kinds = sweep_kinds()
-    reps = sorted((max(cs, key=lambda c: c.r) for cs in kinds.values()), key=lambda c: c.label)
+    reps = sorted((timed_cell(cs) for cs in kinds.values()), key=lambda c: c.label)
     if args.only:
         reps = [c for c in reps if args.only in c.label]
-    prepared = Path(args.prepared)
-    meta = json.loads((prepared / "cornell" / "meta.json").read_text())
     with tempfile.TemporaryDirectory(prefix="sweep-cost-") as tmp:
-        size = PrepareConfig.from_params(p).size_px
-        if meta["size_px"] != size:
-            prepared = Path(tmp)
-            data_cfg = DataConfig.from_params(p)
-            out = [prepared / n for n in ("cornell", "cornell-heldout", "jacquard")]
-            prepare_datasets(data_cfg, PrepareConfig.from_params(p), *out)
+        prepared = prepared_at_size(
+            Path(args.prepared), DataConfig.from_params(p), PrepareConfig.from_params(p), Path(tmp)
+        )
         t0 = time.perf_counter()
         times = study_results(
             _task, reps, args.workers, _init, (str(params), overrides, str(prepared)), "cells"

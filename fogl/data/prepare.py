@@ -4,6 +4,7 @@ crop and resize, and return arrays for :func:`fogl.data.prepared.write_prepared`
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from pathlib import Path
 
@@ -179,3 +180,18 @@ def prepare_datasets(
         if prepared is not None:
             write_prepared_folder(out, prepared, source, crop, cfg.size_px)
     return cornell, heldout, jacquard
+
+
+PREPARED_FOLDERS = ("cornell", "cornell-heldout", "jacquard")  # what a prepared root holds
+
+
+def prepared_at_size(prepared: Path, data, cfg, into: Path) -> Path:
+    """A root of :data:`PREPARED_FOLDERS` at ``cfg.size_px``: ``prepared`` where it was prepared
+    at that size, else ``into``, where ``data`` is prepared at it (once: a root already there at
+    that size is kept). For tools that measure at another resolution than the pipeline's."""
+    for root in (Path(prepared), Path(into)):
+        meta = root / "cornell" / "meta.json"
+        if meta.is_file() and json.loads(meta.read_text())["size_px"] == cfg.size_px:
+            return root
+    prepare_datasets(data, cfg, *(Path(into) / name for name in PREPARED_FOLDERS))
+    return Path(into)

@@ -60,3 +60,27 @@ def test_load_errors(tmp_path):
     (tmp_path / "p" / "rgb.npy").write_bytes(b"junk")
     with pytest.raises(DataError, match=r"rgb.npy: not a readable .npy array"):
         load_prepared(tmp_path / "p")
+
+
+def test_prepared_at_size_prepares_only_where_no_root_has_the_size(tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    from fogl.data import prepare
+    from fogl.io import write_json
+
+    calls = []
+
+    def fake_prepare(data, cfg, cornell, heldout, jacquard):  # records and writes the meta
+        calls.append((cornell, heldout, jacquard))
+        write_json(cornell / "meta.json", {"size_px": cfg.size_px})
+
+    monkeypatch.setattr(prepare, "prepare_datasets", fake_prepare)
+    pipeline, into = tmp_path / "prepared", tmp_path / "other"
+    write_json(pipeline / "cornell" / "meta.json", {"size_px": 32})
+    at = lambda size: prepare.prepared_at_size(pipeline, None, SimpleNamespace(size_px=size), into)
+
+    assert at(32) == pipeline and calls == []  # the pipeline's own size: nothing prepared
+    assert at(24) == into
+    assert calls == [(into / "cornell", into / "cornell-heldout", into / "jacquard")]
+    assert at(24) == into and len(calls) == 1  # prepared once, then kept
+    assert at(16) == into and len(calls) == 2  # another size: prepared again
