@@ -126,8 +126,8 @@ pretrain:
   epochs: 10               # Exp 4: central training on the server's set before federating
 
 compute:
-  workers: auto            # processes running table cells side by side; auto: one per GPU on a
-                           # GPU machine, else one per CPU core (at most 8)
+  workers: auto            # backend local: processes running table cells side by side; auto: one
+                           # per GPU on a GPU machine, else one per CPU core (at most 8)
   torch_threads: 1         # per worker process
   device: auto             # auto (CUDA where there is a GPU, else the CPU) | cpu | cuda
   deterministic: true      # on CUDA: deterministic kernels, so a seed gives the same numbers
