@@ -114,7 +114,9 @@ def file_store(uri: str) -> bool:
     """Whether ``uri`` is a store in this machine's files ("" is the repository's sqlite file);
     an MLflow server (http, https) or a database server is not."""
     uri = uri or os.environ.get("MLFLOW_TRACKING_URI", "")
-    scheme = uri.split(":", 1)[0] if ":" in uri else ""
+    if uri.startswith("databricks"):  # "databricks", "databricks://profile", "databricks-uc"
+        return False
+    scheme = uri.split(":", 1)[0] if "://" in uri or uri.startswith("sqlite:") else ""
     return scheme in ("", "sqlite", "file")
 
 

@@ -24,8 +24,6 @@ import time
 import urllib.request
 from pathlib import Path
 
-from .compute import file_store
-
 EXPERIMENT = "fogl"
 
 
@@ -101,7 +99,7 @@ def init_store(
         mlflow.set_tracking_uri(uri)
         exp = mlflow.get_experiment_by_name(experiment)
         if exp is None:
-            if not file_store(uri):  # a server keeps the artifacts where it was told to
+            if uri.startswith(("http://", "https://")):  # a tracking server keeps them itself
                 return mlflow.create_experiment(experiment)
             artifacts = (root / "mlartifacts").resolve()
             artifacts.mkdir(parents=True, exist_ok=True)

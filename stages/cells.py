@@ -53,6 +53,7 @@ def main() -> None:
     if backend.name == "ray":
         cluster = RayCluster.join(backend, settings, cfg["device"])
         settings = cluster.settings
+        print(f"cells@{group}: {cluster.describe()}", flush=True)
     # finished cells are kept across runs: a stopped or failed stage redoes only the rest
     cache = CellCache(settings, (CORNELL, JACQUARD, HELDOUT), cfg["max_model_mb"])
 

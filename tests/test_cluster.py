@@ -1,8 +1,9 @@
 """The table cells on a Ray cluster on loopback (compute.backend: ray): a head and a second node,
 each of one CPU, started here; one table stage of the tiny pipeline run on it from an empty cell
 cache writes the bytes the local pool wrote; a node killed mid-run costs only its running cells;
-an unreachable head fails the stage fast, naming the address; SIGTERM cancels the stage's tasks;
-with tracking.uri at an MLflow server every cell is one FINISHED run there."""
+an unreachable head fails the stage fast, naming the address; SIGTERM stops the stage and its
+cells, and a run closed early cancels its cells; with tracking.uri at an MLflow server every cell
+is one FINISHED run there."""
 
 import hashlib
 import json
@@ -17,7 +18,12 @@ from pathlib import Path
 import pytest
 import yaml
 
+from fogl.compute import Backend
+from fogl.experiments.cluster import RayCluster
 from fogl.experiments.loopback_cluster import LoopbackCluster, descendants, running_cells
+from fogl.experiments.paper import sweep_groups
+from fogl.experiments.pool import PoolJob, longest_first
+from fogl.experiments.settings import Settings
 from fogl.tracking import free_port, rest, served_store
 
 from .e2e import copy_built_repo, run, stage_env
@@ -78,13 +84,16 @@ def _stage(repo: Path) -> subprocess.Popen:
     )
 
 
-def test_cells_on_the_cluster_give_the_local_pools_bytes(repo, reference):
+def test_cells_on_the_cluster_give_the_local_pools_bytes(repo, cluster, reference):
     proc = run(["dvc", "repro", "--single-item", f"cells@{TABLE}", "tables"], repo, timeout=600)
-    assert "kept from an earlier run" not in proc.stdout + proc.stderr  # Ray computed every cell
+    out = proc.stdout + proc.stderr
+    assert f"Running stage 'cells@{TABLE}'" in out  # DVC ran it ...
+    assert f"on the Ray cluster at {cluster.address}: 2 nodes" in out  # ... on the cluster ...
+    assert "kept from an earlier run" not in out  # ... which computed every cell
     assert _digest(repo) == reference
 
 
-def test_a_lost_node_costs_only_itsrunning_cells(repo, cluster, reference):
+def test_a_lost_node_costs_only_its_running_cells(repo, cluster, reference):
     node = cluster.add_node()
     stage = _stage(repo)
     raylet = cluster.raylet(node)
@@ -111,10 +120,10 @@ def test_an_unreachable_head_fails_the_stage_fast_and_names_it(repo, reference):
     assert _digest(repo) == reference  # the earlier outputs are untouched
 
 
-def test_sigterm_cancels_the_stages_tasks(repo, reference):
+def test_sigterm_stops_the_stage_and_its_cells(repo, cluster, reference):
     stage = _stage(repo)
     deadline = time.monotonic() + 300
-    while not running_cells():
+    while not cluster.running_cells():
         assert stage.poll() is None, stage.stdout.read()
         assert time.monotonic() < deadline, "no cell ever started"
         time.sleep(0.05)
@@ -122,10 +131,47 @@ def test_sigterm_cancels_the_stages_tasks(repo, reference):
     out, _ = stage.communicate(timeout=60)
     assert stage.returncode == 128 + signal.SIGTERM, out
     deadline = time.monotonic() + 20
-    while running_cells():
+    while cluster.running_cells():
         assert time.monotonic() < deadline, "cells still run after the stage was stopped"
         time.sleep(0.2)
     assert _digest(repo) == reference  # its partial outputs were removed
+
+
+def test_a_closed_run_cancels_its_cells_while_the_driver_stays(
+    tiny_pipeline_repo, cluster, tmp_path
+):
+    # A stage that exits ends its Ray job, and with it the job's tasks; here the driver (this
+    # process) stays connected, so only the run's own cancellation can stop the cells
+    import ray
+
+    repo = tiny_pipeline_repo
+    settings = Settings.load(repo / "params.yaml")
+    # every table's cells: without the cancellation they would run for half a minute more
+    specs = [cell for cells in sweep_groups(settings.seeds).values() for cell in cells]
+    prepared = repo / "data" / "prepared"
+    job = PoolJob(
+        str(repo / "params.yaml"),
+        str(prepared / "cornell"),
+        str(prepared / "jacquard"),
+        models_dir=str(tmp_path),
+        max_model_mb=20.0,
+        heldout_dir=str(prepared / "cornell-heldout"),
+    )
+    on = RayCluster.join(Backend("ray", 1, cluster.address), settings, "cpu")
+    try:
+        finished = on.run(specs, longest_first(specs), job)
+        next(finished)  # one cell done, hundreds to go
+        finished.close()
+        # the running cells are killed and the queued ones never start
+        deadline = time.monotonic() + 2
+        while cluster.running_cells():
+            assert time.monotonic() < deadline, "cells still run after the run was closed"
+            time.sleep(0.05)
+        for _ in range(20):
+            assert not cluster.running_cells(), "a cell started after the run was closed"
+            time.sleep(0.1)
+    finally:
+        ray.shutdown()
 
 
 def test_every_cell_is_one_finished_run_in_the_tracking_server(repo, tmp_path, cluster):

@@ -14,6 +14,7 @@ A node lost mid-run costs only its running cells: Ray runs them again on the nod
 
 from __future__ import annotations
 
+import os
 import pickle
 import signal
 import socket
@@ -24,7 +25,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from ..compute import Backend, ray_host_port
-from ..errors import ConfigError
+from ..errors import ConfigError, FoglError
 from .cache import PACKAGE
 from .pool import PoolJob, save_models
 from .run import Datasets, run_cell
@@ -41,12 +42,28 @@ class ClusterUnreachable(ConfigError):
     """No Ray head answers at ``compute.ray_address``."""
 
 
+class NodeFault(RuntimeError):
+    """A cell's node failed under it (not the cell's own error): Ray runs the cell again."""
+
+
 class RayCluster:
     """The Ray cluster at ``compute.ray_address``, joined as its driver (:meth:`join`), and the
     cells' settings there."""
 
-    def __init__(self, settings: Settings):
+    def __init__(self, settings: Settings, address: str = "auto"):
         self.settings = settings
+        self.address = address
+
+    def describe(self) -> str:
+        """One line: where, how many nodes, CPUs and GPUs, and the cells' device."""
+        import ray
+
+        nodes = sum(1 for n in ray.nodes() if n.get("Alive"))
+        res = ray.cluster_resources()
+        return (
+            f"on the Ray cluster at {self.address}: {nodes} nodes, {res.get('CPU', 0):g} CPUs, "
+            f"{res.get('GPU', 0):g} GPUs; cells on {self.settings.device}"
+        )
 
     @classmethod
     def join(cls, backend: Backend, settings: Settings, requested_device: str) -> RayCluster:
@@ -64,7 +81,7 @@ class RayCluster:
         if requested_device == "auto":
             gpus = ray.cluster_resources().get("GPU", 0)
             settings = replace(settings, device="cuda" if gpus > 0 else "cpu")
-        return cls(settings)
+        return cls(settings, backend.ray_address)
 
     def run(
         self, specs: Sequence[CellSpec], order: Sequence[int], job: PoolJob
@@ -77,16 +94,23 @@ class RayCluster:
         data = Datasets.load(job.cornell_dir, job.jacquard_dir, job.heldout_dir)
         box = [ray.put(pickle.dumps(data, protocol=pickle.HIGHEST_PROTOCOL))]
         settings = self.settings
-        need = (
-            {"num_gpus": 1} if settings.device == "cuda" else {"num_cpus": settings.torch_threads}
-        )
-        # a node lost under a running cell: Ray retries it; an error in the cell's own code is
-        # final, but the node's store failing under it (OSError, Ray's errors) is the node's
-        node_faults = [OSError, ray.exceptions.RayError]
-        task = ray.remote(max_retries=RETRIES, retry_exceptions=node_faults, **need)(_cell_task)
+        need = {"num_cpus": settings.torch_threads}
+        if settings.device == "cuda":
+            need["num_gpus"] = 1
+        task = ray.remote(
+            # a node lost under a running cell: Ray runs it again elsewhere; an error in the
+            # cell's own code is final, the node's store failing under a cell is the node's
+            max_retries=RETRIES,
+            retry_exceptions=[NodeFault, ray.exceptions.RayError],
+            # Ray's default for a GPU task is a fresh worker process a task; kept, a worker
+            # keeps the prepared data and its pretrained start models, as a local worker does
+            max_calls=0,
+            **need,
+        )(_cell_task)
+        models = (job.max_model_mb, job.models_dir is not None)
         pending = {
             task.options(name=f"{TASK_NAME}{specs[i].run_label}").remote(
-                specs[i], settings, box, job.max_model_mb
+                specs[i], settings, box, models
             ): i
             for i in order
         }
@@ -94,7 +118,12 @@ class RayCluster:
             while pending:
                 ready, _ = ray.wait(list(pending), num_returns=1)
                 i = pending.pop(ready[0])
-                result, blobs = ray.get(ready[0])
+                try:
+                    result, blobs = ray.get(ready[0])
+                except ray.exceptions.RayTaskError as err:
+                    if isinstance(err.cause, FoglError):  # bad input: its one line, as locally
+                        raise err.cause from None
+                    raise  # anything else with the node's traceback
                 result.model_files = _write(blobs, job.models_dir)
                 yield i, result
         finally:
@@ -106,8 +135,14 @@ def _connect(address: str) -> None:
     import ray
 
     where = f"compute.ray_address = {address!r}"
-    if address != "auto":
-        host, port = ray_host_port(address)
+    behind = os.environ.get("RAY_ADDRESS", "auto") if address == "auto" else address
+    if behind == "local":  # ray.init would start a cluster of its own
+        raise ConfigError(f"{where} with RAY_ADDRESS = 'local': the stage joins a running cluster")
+    if behind != "auto":
+        where += "" if behind == address else f" (RAY_ADDRESS = {behind!r})"
+        host, port = ray_host_port(
+            behind, "RAY_ADDRESS" if address == "auto" else "compute.ray_address"
+        )
         try:  # fail fast: ray.init waits about a minute on a head that is not there
             socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S).close()
         except OSError as err:
@@ -146,17 +181,25 @@ def _datasets(box: list) -> Datasets:
 
     ref = box[0]
     if _NODE.get("ref") != ref.hex():
-        _NODE["data"] = pickle.loads(ray.get(ref))
+        try:
+            blob = ray.get(ref)
+        except OSError as err:  # the node's object store went away (its raylet died)
+            raise NodeFault(f"fetching the prepared data: {err}") from err
+        _NODE["data"] = pickle.loads(blob)
         _NODE["ref"] = ref.hex()
     return _NODE["data"]
 
 
-def _cell_task(spec: CellSpec, settings: Settings, box: list, max_model_mb: float):
-    """One cell on a node: its result (without weights) and its model files as (name, bytes)."""
+def _cell_task(spec: CellSpec, settings: Settings, box: list, models: tuple[float, bool]):
+    """One cell on a node: its result (without weights) and, where the stage keeps models
+    (``models``: the size cap, whether to keep them), its model files as (name, bytes)."""
+    max_model_mb, keep = models
     result = run_cell(spec, settings, _datasets(box))
-    with tempfile.TemporaryDirectory() as tmp:
-        files = save_models(result, tmp, max_model_mb)
-        blobs = [(Path(f).name, Path(f).read_bytes()) for f in files]
+    blobs = []
+    if keep:
+        with tempfile.TemporaryDirectory() as tmp:
+            files = save_models(result, tmp, max_model_mb)
+            blobs = [(Path(f).name, Path(f).read_bytes()) for f in files]
     result.states = []
     return result, blobs
 

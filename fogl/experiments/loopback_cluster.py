@@ -116,6 +116,10 @@ class LoopbackCluster:
         """The pid of ``node``'s raylet (killing it loses the node)."""
         return self._raylet(node)
 
+    def running_cells(self) -> list[int]:
+        """The cluster's worker processes running a cell now."""
+        return running_cells([p for node in self.nodes for p in descendants(node.pid)])
+
     def close(self) -> None:
         for node in self.nodes:
             try:
