@@ -74,10 +74,9 @@ def outputs(repo: Path) -> dict[str, str]:
     return {str(f.relative_to(repo)): hashlib.sha256(f.read_bytes()).hexdigest() for f in files}
 
 
-def exp_run_on(repo: Path, address: str) -> tuple[list[str], int, int]:
+def exp_run_on(repo: Path, address: str, before: dict[str, str]) -> tuple[list[str], int, int]:
     """``dvc exp run -S compute.backend=ray`` from an empty cell cache: (the stages DVC ran,
-    files compared, files that differ from the local pool's)."""
-    before = outputs(repo)
+    files compared, files that differ from ``before``, the local pool's)."""
     subprocess.run(["git", "checkout", "params.yaml"], cwd=repo, check=True)
     shutil.rmtree(repo / ".fogl-cache", ignore_errors=True)
     proc = subprocess.run(
@@ -128,6 +127,7 @@ def main() -> None:
         n_cells = len(
             yaml.safe_load((repo / "results/cells" / TABLE / "cells.json").read_text())["cells"]
         )
+        local_outputs = outputs(repo)  # what the local pool's dvc repro wrote
         walls: dict[str, list[float]] = {"local": [], "ray": []}
         digests = set()
         with LoopbackCluster(nodes=2, cpus=1) as cluster:
@@ -139,7 +139,7 @@ def main() -> None:
                     digests.add(digest)
                     print(f"{backend}: {seconds:.1f} s", flush=True)
             latency, throughput = task_overhead(cluster.address)
-            ran, n_files, differ = exp_run_on(repo, cluster.address)
+            ran, n_files, differ = exp_run_on(repo, cluster.address, local_outputs)
     local, ray_ = (statistics.median(walls[b]) for b in ("local", "ray"))
     per_cell = (ray_ - local) / n_cells
     minutes = (time.perf_counter() - t_start) / 60
