@@ -63,9 +63,9 @@ def die_with_parent(sig: int = signal.SIGTERM) -> None:
         os.kill(os.getpid(), sig)
         return
     owner = parent
-    while _is_shell_wrapper(owner) and (stat := _proc_stat(owner)) is not None:
+    while _is_shell_wrapper(owner) and (stat := proc_stat(owner)) is not None:
         owner = stat[0]
-    if owner != parent and (stat := _proc_stat(owner)) is not None:
+    if owner != parent and (stat := proc_stat(owner)) is not None:
         threading.Thread(target=_watch, args=(owner, stat[1], sig), daemon=True).start()
 
 
@@ -73,7 +73,7 @@ _SHELLS = {"sh", "dash", "bash", "zsh", "ksh", "mksh", "ash", "fish"}
 _WATCH_INTERVAL_S = 0.5
 
 
-def _proc_stat(pid: int) -> tuple[int, int] | None:
+def proc_stat(pid: int) -> tuple[int, int] | None:
     """(parent pid, start time in clock ticks) of a live process; None once it is gone or a
     zombie. The start time tells a process from a later one that reuses its pid."""
     try:
@@ -93,7 +93,7 @@ def _is_shell_wrapper(pid: int) -> bool:
 
 
 def _watch(pid: int, start: int, sig: int) -> None:
-    while (stat := _proc_stat(pid)) is not None and stat[1] == start:
+    while (stat := proc_stat(pid)) is not None and stat[1] == start:
         time.sleep(_WATCH_INTERVAL_S)
     # to the main thread, so that a blocking wait there is interrupted and its handler runs
     signal.pthread_kill(threading.main_thread().ident, sig)

@@ -20,7 +20,7 @@ import yaml
 
 from fogl.compute import Backend
 from fogl.experiments.cluster import RayCluster
-from fogl.experiments.loopback_cluster import LoopbackCluster, descendants, running_cells
+from fogl.experiments.loopback_cluster import LoopbackCluster
 from fogl.experiments.paper import sweep_groups
 from fogl.experiments.pool import PoolJob, longest_first
 from fogl.experiments.settings import Settings
@@ -96,13 +96,12 @@ def test_cells_on_the_cluster_give_the_local_pools_bytes(repo, cluster, referenc
 def test_a_lost_node_costs_only_its_running_cells(repo, cluster, reference):
     node = cluster.add_node()
     stage = _stage(repo)
-    raylet = cluster.raylet(node)
     deadline = time.monotonic() + 300
-    while not running_cells(descendants(raylet)):
+    while not cluster.running_cells(node):
         assert stage.poll() is None, stage.stdout.read()
         assert time.monotonic() < deadline, "no cell ever ran on the added node"
         time.sleep(0.05)
-    os.kill(raylet, signal.SIGKILL)  # the node is lost with the cells it was running
+    os.kill(cluster.raylet(node), signal.SIGKILL)  # the node is lost with the cells it was running
     out, _ = stage.communicate(timeout=600)
     assert stage.returncode == 0, out
     assert _digest(repo) == reference

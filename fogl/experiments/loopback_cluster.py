@@ -1,7 +1,7 @@
 """A Ray cluster on this machine's loopback: a head and further nodes, each ``ray start --block``
 in its own session with one CPU, and every process gone on :meth:`LoopbackCluster.close`. It is
 how the tests and ``benchmarks/cluster_overhead.py`` try ``compute.backend: ray``, and a worked
-example of the commands in docs/cluster.md. Also: finding a node's raylet and the worker
+example of the commands in docs/cluster.md. It also finds a node's raylet and the worker
 processes running cells (Ray names them ``ray::cell <cell>`` while they run one)."""
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from ..cli import proc_stat
 from ..tracking import free_port
 from .cluster import TASK_NAME
 
@@ -28,18 +29,12 @@ def _pids() -> list[int]:
     return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit()]
 
 
-def _parent(pid: int) -> int | None:
-    try:  # /proc/<pid>/stat: "pid (comm) state ppid ..."; comm may hold spaces
-        return int(Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[1])
-    except (OSError, ValueError, IndexError):
-        return None
-
-
 def descendants(pid: int) -> list[int]:
-    """Every process below ``pid`` (children, theirs, ...)."""
+    """Every live process below ``pid`` (children, theirs, ...)."""
     below: dict[int, list[int]] = {}
     for p in _pids():
-        below.setdefault(_parent(p), []).append(p)
+        if (stat := proc_stat(p)) is not None:
+            below.setdefault(stat[0], []).append(p)
     todo, out = [pid], []
     while todo:
         kids = below.get(todo.pop(), [])
@@ -53,12 +48,6 @@ def _title(pid: int) -> str:
         return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
     except OSError:
         return ""
-
-
-def running_cells(pids: list[int] | None = None) -> list[int]:
-    """Worker processes running a cell (among ``pids``; default: all of this machine)."""
-    pids = _pids() if pids is None else pids
-    return [p for p in pids if _title(p).startswith(TASK_TITLE)]
 
 
 class LoopbackCluster:
@@ -96,7 +85,7 @@ class LoopbackCluster:
         )
         self.nodes.append(node)
         deadline = time.monotonic() + self.START_S
-        while self._raylet(node) is None:
+        while self.raylet(node) is None:
             if node.poll() is not None or time.monotonic() > deadline:
                 raise RuntimeError(f"`ray start {' '.join(args)}` did not start a node")
             time.sleep(0.2)
@@ -109,16 +98,14 @@ class LoopbackCluster:
         return node
 
     @staticmethod
-    def _raylet(node: subprocess.Popen) -> int | None:
+    def raylet(node: subprocess.Popen) -> int | None:
+        """The pid of ``node``'s raylet (killing it loses the node); None until it runs."""
         return next((p for p in descendants(node.pid) if "raylet/raylet" in _title(p)), None)
 
-    def raylet(self, node: subprocess.Popen) -> int:
-        """The pid of ``node``'s raylet (killing it loses the node)."""
-        return self._raylet(node)
-
-    def running_cells(self) -> list[int]:
-        """The cluster's worker processes running a cell now."""
-        return running_cells([p for node in self.nodes for p in descendants(node.pid)])
+    def running_cells(self, node: subprocess.Popen | None = None) -> list[int]:
+        """The worker processes running a cell now: on ``node``, or anywhere in the cluster."""
+        nodes = self.nodes if node is None else [node]
+        return [p for n in nodes for p in descendants(n.pid) if _title(p).startswith(TASK_TITLE)]
 
     def close(self) -> None:
         for node in self.nodes:
