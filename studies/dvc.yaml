@@ -89,7 +89,7 @@ stages:
       - fogl/errors.py
       - fogl/experiments/__init__.py
       - fogl/experiments/cache.py
-      - fogl/experiments/calibration.py
+      - fogl/experiments/central.py
       - fogl/experiments/paper.py
       - fogl/experiments/pool.py
       - fogl/experiments/run.py

@@ -12,7 +12,7 @@ import pytest
 from fogl.data.prepared import PreparedDataset
 from fogl.errors import ConfigError
 from fogl.experiments import CellSpec, Datasets, run_cell
-from fogl.experiments.calibration import (
+from fogl.experiments.central import (
     central_accuracy,
     central_run,
     image_wise,

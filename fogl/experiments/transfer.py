@@ -4,7 +4,7 @@ matter scores high on the diagonal and lower off it, while one model on all cate
 well.
 
 :func:`unseen_transfer` scores both the diagonal and the rest on objects no lone robot trained
-on (one fold of :func:`fogl.experiments.calibration.object_folds`), so "own category vs others"
+on (one fold of :func:`fogl.experiments.central.object_folds`), so "own category vs others"
 compares category novelty alone; :func:`transfer_matrix` scores every robot on a given test set.
 """
 
@@ -20,7 +20,7 @@ from ..federated.environment import Environment, Schedule, build_environment
 from ..federated.evaluation import correct_from_outputs, raw_outputs
 from ..federated.messages import State
 from ..models import GraspModel
-from .calibration import pool_rows, seed_partition
+from .central import pool_rows, seed_partition
 from .run import Datasets, start_state
 from .settings import Settings
 from .spec import CellSpec

@@ -3,7 +3,7 @@ detectors, on the *calibration draw* (the benchmark rendered with ``calibration.
 never the tables' ``generate.seed``), so that no image the tables train on or score enters it.
 
 Per seed of ``seeds``, on that seed's IID partition of the calibration draw, one central model
-per split (:mod:`fogl.experiments.calibration`), every one trained for the image-wise split's
+per split (:mod:`fogl.experiments.central`), every one trained for the image-wise split's
 number of optimiser steps:
 
 * image-wise: the Oracle's split (the robots' training images; the test split and every held-out
@@ -39,7 +39,7 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..experiments.cache import CellCache
-from ..experiments.calibration import (
+from ..experiments.central import (
     central_run,
     image_wise,
     leave_category_out,
