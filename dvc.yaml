@@ -361,6 +361,7 @@ stages:
       - fogl/io.py
       - fogl/method
       - fogl/models
+      - fogl/network.py
       - fogl/reporting/__init__.py
       - fogl/reporting/figures.py
       - fogl/reporting/intervals.py
@@ -449,6 +450,7 @@ stages:
         - fogl/models/grconvnet.py
         - fogl/models/registry.py
         - fogl/models/regressors.py
+        - fogl/network.py
         - fogl/reporting/__init__.py
         - fogl/reporting/figures.py
         - fogl/reporting/intervals.py

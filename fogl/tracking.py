@@ -16,13 +16,14 @@ import contextlib
 import functools
 import json
 import os
-import socket
 import subprocess
 import sys
 import tempfile
 import time
 import urllib.request
 from pathlib import Path
+
+from .network import free_port
 
 EXPERIMENT = "fogl"
 
@@ -359,13 +360,6 @@ def _log_fogl_children(client, exp_id, parent_id, result, tags, tmp: Path, heatm
 
 
 # ----------------------------------------------------------------------------- reading a store back
-
-
-def free_port() -> int:
-    """A TCP port on 127.0.0.1 that nothing listens on now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @contextlib.contextmanager

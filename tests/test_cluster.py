@@ -24,7 +24,8 @@ from fogl.experiments.loopback_cluster import LoopbackCluster
 from fogl.experiments.paper import sweep_groups
 from fogl.experiments.pool import PoolJob, longest_first
 from fogl.experiments.settings import Settings
-from fogl.tracking import free_port, rest, served_store
+from fogl.network import free_port
+from fogl.tracking import rest, served_store
 
 from .e2e import copy_built_repo, run, stage_env
 

@@ -21,6 +21,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from ..network import free_port
 from .keys import write_node_key, write_tls
 
 APP = Path(__file__).resolve().parents[2] / "deploy"  # the Flower app (its pyproject.toml)
@@ -30,12 +31,6 @@ STOP_SECONDS = 10.0
 
 class LoopbackError(RuntimeError):
     """A process of the federation did not start or answer."""
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def toml_value(v) -> str:

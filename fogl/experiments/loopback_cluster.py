@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from ..cli import proc_stat
-from ..tracking import free_port
+from ..network import free_port
 from .cluster import TASK_NAME
 
 # a node's share of memory for Ray's object store (its default is 30% of RAM, in /dev/shm,
