@@ -18,7 +18,9 @@ stages:
       - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
       - fogl/experiments/focus.py
+      - fogl/experiments/pool.py
       - fogl/experiments/run.py
       - fogl/experiments/settings.py
       - fogl/experiments/spec.py
@@ -33,7 +35,8 @@ stages:
       - fogl/models/regressors.py
       - stages/validate.py
     params:
-      - seeds
+      - study_budget
+      - sweep_budget
       - r
       - algorithm
       - scenario
@@ -108,14 +111,22 @@ stages:
     params:
       - data
       - prepare
+      - study_budget.size_px
+      - sweep_budget.size_px
     # kept in place while the stage runs (its atomic writes replace them only on success), so a
     # corrupt input file fails the stage without costing the previous prepared data
     outs:
-      - data/prepared/cornell:
+      - data/prepared/study/cornell:
           persist: true
-      - data/prepared/cornell-heldout:
+      - data/prepared/study/cornell-heldout:
           persist: true
-      - data/prepared/jacquard:
+      - data/prepared/study/jacquard:
+          persist: true
+      - data/prepared/sweep/cornell:
+          persist: true
+      - data/prepared/sweep/cornell-heldout:
+          persist: true
+      - data/prepared/sweep/jacquard:
           persist: true
 
   # the data's pictures and Table I count, redrawn from the cached data (never lost with it)
@@ -164,7 +175,7 @@ stages:
       - fogl/reporting/overlays.py
       - stages/data_report.py
       - results/validated.txt
-      - data/prepared/cornell
+      - data/prepared/study/cornell
     outs:
       - reports/figures/prepared_contact_sheet.png:
           cache: false
@@ -187,9 +198,9 @@ stages:
       - fogl/io.py
       - stages/partition.py
       - results/validated.txt
-      - data/prepared/cornell
+      - data/prepared/study/cornell
     params:
-      - seeds
+      - study_budget.seeds
       - r
       - partition
     outs:
@@ -214,7 +225,9 @@ stages:
       - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
       - fogl/experiments/focus.py
+      - fogl/experiments/pool.py
       - fogl/experiments/run.py
       - fogl/experiments/settings.py
       - fogl/experiments/spec.py
@@ -229,19 +242,18 @@ stages:
       - fogl/models/regressors.py
       - stages/focus_baseline.py
       - results/validated.txt
-      - data/prepared/cornell
-      - data/prepared/cornell-heldout
-      - data/prepared/jacquard
+      - data/prepared/study/cornell
+      - data/prepared/study/cornell-heldout
+      - data/prepared/study/jacquard
       - data/shards
     params: &focus_params
-      - seeds
+      - study_budget
       - r
       - algorithm
       - variant
       - scenario
       - backbone
       - init
-      - prepare.size_px
       - partition
       - model
       - train
@@ -251,6 +263,7 @@ stages:
       - server
       - fogl
       - pretrain
+      - compute.workers
       - compute.torch_threads
       - compute.device
       - compute.deterministic
@@ -273,7 +286,9 @@ stages:
       - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
       - fogl/experiments/focus.py
+      - fogl/experiments/pool.py
       - fogl/experiments/run.py
       - fogl/experiments/settings.py
       - fogl/experiments/spec.py
@@ -288,9 +303,9 @@ stages:
       - fogl/models/regressors.py
       - stages/step1.py
       - results/validated.txt
-      - data/prepared/cornell
-      - data/prepared/cornell-heldout
-      - data/prepared/jacquard
+      - data/prepared/study/cornell
+      - data/prepared/study/cornell-heldout
+      - data/prepared/study/jacquard
       - data/shards
     params: *focus_params
     outs:
@@ -312,7 +327,9 @@ stages:
       - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
       - fogl/experiments/focus.py
+      - fogl/experiments/pool.py
       - fogl/experiments/run.py
       - fogl/experiments/settings.py
       - fogl/experiments/spec.py
@@ -327,9 +344,9 @@ stages:
       - fogl/models/regressors.py
       - stages/step2.py
       - results/validated.txt
-      - data/prepared/cornell
-      - data/prepared/cornell-heldout
-      - data/prepared/jacquard
+      - data/prepared/study/cornell
+      - data/prepared/study/cornell-heldout
+      - data/prepared/study/jacquard
       - data/shards
       - results/focus/step1
     params: *focus_params
@@ -352,7 +369,9 @@ stages:
       - fogl/data/views.py
       - fogl/errors.py
       - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
       - fogl/experiments/focus.py
+      - fogl/experiments/pool.py
       - fogl/experiments/run.py
       - fogl/experiments/settings.py
       - fogl/experiments/spec.py
@@ -368,22 +387,21 @@ stages:
       - fogl/tracking.py
       - stages/ensemble.py
       - results/validated.txt
-      - data/prepared/cornell
-      - data/prepared/cornell-heldout
-      - data/prepared/jacquard
+      - data/prepared/study/cornell
+      - data/prepared/study/cornell-heldout
+      - data/prepared/study/jacquard
       - data/shards
       - results/focus/baseline
       - results/focus/step1
       - results/focus/step2
     params:
-      - seeds
+      - study_budget
       - r
       - algorithm
       - variant
       - scenario
       - backbone
       - init
-      - prepare.size_px
       - partition
       - model
       - train
@@ -457,12 +475,11 @@ stages:
         - fogl/tracking.py
         - stages/cells.py
         - results/validated.txt
-        - data/prepared/cornell
-        - data/prepared/cornell-heldout
-        - data/prepared/jacquard
+        - data/prepared/sweep/cornell
+        - data/prepared/sweep/cornell-heldout
+        - data/prepared/sweep/jacquard
       params:
-        - seeds
-        - prepare.size_px
+        - sweep_budget
         - partition
         - model
         - train
@@ -523,7 +540,7 @@ stages:
       - results/cells/table5
       - results/cells/table6
     params:
-      - seeds
+      - sweep_budget
     outs:
       - reports/tables:
           cache: false

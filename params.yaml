@@ -1,9 +1,25 @@
 # Every knob of the pipeline. Stages read only their own sections (see dvc.yaml).
 
-seeds: [0, 1, 2]  # every table cell and the focus experiment run once per seed; a seed deals the
-                  # partition (test set included) and draws the initial model and every training
-                  # step. Tables show the mean over the seeds with its 95% interval.
-
+# Two training budgets: how long the robots train, at what working resolution, over which seeds
+# (a seed deals the partition, test set included, and draws the initial model and every training
+# step). Every other setting below is shared. On two CPU cores the paper's grid does not fit at a
+# budget where FedAvg converges, so the paper's question is asked at the study budget and the
+# five tables run at the sweep budget; profiles/paper.yaml sets both to the paper's 50 x 5.
+# How each value was chosen: reports/calibration.md (the candidates, on the calibration draw).
+study_budget:        # the focus experiment (dvc exp run -S r=...) and the studies (studies/dvc.yaml)
+  seeds: [0, 1, 2, 3, 4]
+  size_px: 32        # working resolution (paper scale: 224)
+  rounds: 16         # communication rounds R (paper: 50)
+  local_epochs: 5    # local epochs E per round (paper: 5)
+  lr_decay: 1.0      # the learning rate x this every round (1.0: constant, as the paper's)
+  evaluate_every: 4  # test accuracy every k rounds (and at the last)
+sweep_budget:        # the five table stages of dvc repro
+  seeds: [0]
+  size_px: 24
+  rounds: 6
+  local_epochs: 2
+  lr_decay: 1.0
+  evaluate_every: 6
 # The focus experiment (dvc exp run -S r=0.75 ...): one base algorithm and FOGL on top of it.
 r: 1.0               # non-IID ratio (0 = IID, 1.0 = each robot holds only its category)
 algorithm: fedavg    # fedavg | fedprox | fednova | feddistill | feddf
@@ -33,15 +49,17 @@ generate:
                                   # 1024 px at paper scale (prepare.size_px 224)
   workers: 2
 
-calibration:               # the calibration study (studies/dvc.yaml: dvc repro studies/dvc.yaml)
-  generate_seed: 1         # it runs on the benchmark drawn with this generator seed, another draw
-                           # than generate.seed's (validate refuses the same seed), so it never
-                           # trains on or scores the tables' images
+calibration:               # the studies on the calibration draw (studies/dvc.yaml), at the study budget
+  generate_seed: 1         # they run on the benchmark drawn with this generator seed, another draw
+                           # than generate.seed's (validate refuses the same seed), so they never
+                           # train on or score the tables' images
+  seeds: [0, 1, 2]         # fewer than the study budget's: the calibration fits an hour with three
+  short_rounds: 4          # leave-one-category-out and the transfer matrix (no target, twenty-odd
+                           # central models a seed) train this many of the study budget's rounds
   object_folds: 5          # held-out-object split: the Cornell objects of every category with two
                            # or more objects dealt to this many folds, each object in one fold
 
-prepare:
-  size_px: 32              # working resolution (paper scale: 224)
+prepare:                   # at each budget's size_px
   cornell_crop_px: 200     # square crop around the grasps in the 640x480 image (paper scale: 300)
   jacquard_crop_px: 512    # in Jacquard's 1024 px frame (a smaller render: the same fraction)
 
@@ -60,21 +78,15 @@ model:
   quality_sigma_px: 1.0    # Gaussian filter on the quality map when decoding (paper scale: 2.0)
   jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)
 
-train:
-  rounds: 6                # communication rounds R (paper: 50). What the sweep costs at a budget:
-                           # python tools/sweep_cost.py (reports/sweep_cost.md); what it loses
-                           # against 2x and 4x the rounds: reports/convergence.md
-  local_epochs: 3          # local epochs E per round (paper: 5)
+train:                     # the budgets set rounds, local epochs and the learning rate's decay
   batch_size: 4
   optimizer: adam          # adam | sgd
   lr: 0.002
-  lr_decay: 0.75           # learning rate x this every round
   precision: float32       # float32 | bfloat16 (local training's forward pass under CPU bfloat16 autocast:
                            # dvc repro 45 instead of 54 min here, tables a mean 1.9 points lower,
                            # reports/precision.md; only worth it on CPUs with AMX / AVX512-BF16)
   momentum: 0.9            # SGD only
   weight_decay: 0.0
-  evaluate_every: 1        # test accuracy every k rounds (and at the last)
   augment:
     rotation_deg: 180
     zoom_min: 0.9
@@ -100,7 +112,8 @@ fogl:
   beta: 10                 # elimination patience (percentage points), eq. (2)
   gamma: 3                 # Step 1 ends once one clustering result has been seen more than gamma
                            # times (not necessarily in a row)
-  step1_max_rounds: 5      # cap on Step 1; must leave rounds for Step 2 (< train.rounds). When it
+  step1_max_share: 0.5     # cap on Step 1: this share of the budget's rounds, rounded down (the
+                           # paper's profile: 25 of 50), which always leaves Step 2 a round. When it
                            # ends Step 1, Step 2 drops the robots eliminated in most Step-1 rounds
   views: 4                 # exact views (90-degree turns, mirror images) each validation image is
                            # scored under in the cross-evaluation, 1..8; 4 and 8 leave fewer wrong
@@ -115,12 +128,9 @@ fogl:
   light_elimination: auxiliary  # FOGL-l eliminates by the server-set rule (auxiliary) or not (none)
   ensemble: uniform        # uniform | size
 
-regressors:                # Exp 5's AlexNet and ResNet-50: their own, smaller budget at this scale
-  rounds: 6                # the rounds FOGL needs (a Step 1 that can end by its rule, then Step 2);
-  local_epochs: 1          # their Oracle at this and other budgets, on the calibration draw:
-                           # reports/backbone_budget.md (dvc repro studies/dvc.yaml:backbone_budget)
-  batch_size: 16
-  step1_max_rounds: 5      # FOGL's Step-1 cap for them (< rounds)
+regressors:                # Exp 5's AlexNet and ResNet-50: the budget's rounds, their own local
+  local_epochs: 1          # epochs and batch (their Oracle at these and other budgets, on the
+  batch_size: 16           # calibration draw: reports/backbone_budget.md)
 
 pretrain:
   epochs: 10               # Exp 4: central training on the server's set before federating

@@ -27,10 +27,10 @@ def _environment():
         from fogl.experiments import CellSpec, Datasets, build_run
         from fogl.experiments.settings import Settings
 
-        data = Datasets.load(ROOT / "data/prepared/cornell")
+        data = Datasets.load(ROOT / "data/prepared/sweep/cornell")
         run = build_run(
             CellSpec("fedavg", float(_CACHE.get("r", 1.0))),
-            Settings.load(ROOT / "params.yaml"),
+            Settings.load(ROOT / "params.yaml", budget="sweep"),
             data,
         )
         _CACHE["settings"], _CACHE["env"] = run.settings, run.env

@@ -32,7 +32,7 @@ import yaml  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from fogl.config import DataConfig, GenerateConfig, Params  # noqa: E402
+from fogl.config import DataConfig, GenerateConfig, Params, working_size  # noqa: E402
 from fogl.data.prepare import prepare_cornell_folder  # noqa: E402
 from fogl.data.prepared import write_prepared  # noqa: E402
 from fogl.data.synthetic import write_synthetic_cornell  # noqa: E402
@@ -50,16 +50,13 @@ def _module(path: Path):
 
 BENCH = _module(ROOT / "benchmarks" / "run.py")  # the bare loop and our round's throughput
 PROFILE = _module(ROOT / "tools" / "run_profile.py")
-QUICK = {  # the --quick smoke run: tiny sizes
-    "train.rounds": 2,
-    "train.local_epochs": 1,
-    "regressors.rounds": 2,
+QUICK = {  # the --quick smoke run: tiny sizes (the tables' cells run at the sweep budget)
+    "sweep_budget.rounds": 2,
+    "sweep_budget.local_epochs": 1,
     "regressors.local_epochs": 1,
-    "prepare.size_px": 32,
+    "sweep_budget.size_px": 32,
     "model.channel_size": 8,
     "model.resnet50_input_px": 32,
-    "fogl.step1_max_rounds": 1,
-    "regressors.step1_max_rounds": 1,
 }
 
 
@@ -69,8 +66,8 @@ def sync(device: str) -> None:
 
 
 def prepared_cornell(raw: Path, out: Path, p: Params) -> Path:
-    """The synthetic Cornell-layout set prepared at ``p``'s prepare.size_px into ``out``."""
-    data, size = DataConfig.from_params(p), p.section("prepare").get("size_px", int)
+    """The synthetic Cornell-layout set prepared at ``p``'s sweep budget size into ``out``."""
+    data, size = DataConfig.from_params(p), working_size(p, "sweep")
     crop = p.section("prepare").get("cornell_crop_px", int)
     prep = prepare_cornell_folder(raw, crop, size, data.category_map)
     meta = {
@@ -94,14 +91,12 @@ def timed_cell(spec: CellSpec, settings: Settings, data: Datasets, device: str) 
 def cell_seconds(spec, params: Params, data, device, budget: float) -> dict:
     """A cell's wall time. Past ``budget`` seconds (judged from a 2-round run) it runs fewer
     rounds, and the rounds it skips are added at the measured cost of a round."""
-    full = Settings.from_params(params).for_backbone(spec.backbone)
-    section = "train" if spec.backbone == "grconvnet" else "regressors"
-    cap = "fogl" if spec.backbone == "grconvnet" else "regressors"
+    full = Settings.from_params(params, "sweep").for_backbone(spec.backbone)
 
-    def timed(n: int) -> float:  # the cell at n rounds (Step 1 capped below n, as required)
-        cap_n = min(full.fogl.step1_max_rounds, n - 1)
-        over = {f"{section}.rounds": n, f"{cap}.step1_max_rounds": cap_n}
-        return timed_cell(spec, Settings.from_params(params.with_overrides(over)), data, device)
+    def timed(n: int) -> float:  # the cell at n rounds (Step 1 capped by its rule)
+        over = {"sweep_budget.rounds": n}
+        settings = Settings.from_params(params.with_overrides(over), "sweep")
+        return timed_cell(spec, settings, data, device)
 
     two = timed(2)
     run = full.rounds if two / 2 * full.rounds <= budget else max(3, int(2 * budget / two))
@@ -172,10 +167,10 @@ def main() -> None:
             for name, p in (("paper", paper), ("default", base))
         }
 
-        settings = Settings.from_params(paper)
+        settings = Settings.from_params(paper, "sweep")
         for det in (True, False):
             fixed = paper.with_overrides({"compute.deterministic": det})
-            c = cohort_round(Settings.from_params(fixed), data["paper"], args.device, det)
+            c = cohort_round(Settings.from_params(fixed, "sweep"), data["paper"], args.device, det)
             res[f"cohort_{'deterministic' if det else 'nondeterministic'}"] = {
                 k: v for k, v in c.items() if k != "env"
             }
@@ -202,7 +197,9 @@ def main() -> None:
         res["default_cells"] = [
             {
                 "cell": s.label,
-                "seconds": timed_cell(s, Settings.from_params(base), data["default"], args.device),
+                "seconds": timed_cell(
+                    s, Settings.from_params(base, "sweep"), data["default"], args.device
+                ),
             }
             for s in default_specs
         ]

@@ -2,11 +2,11 @@
 reports/metric_speed.md (with the machine and the command). Run from the repository root:
 
     python benchmarks/metric_speed.py
-    python benchmarks/metric_speed.py --rectangles other/data/prepared/cornell/rectangles.npy
+    python benchmarks/metric_speed.py --rectangles other/data/prepared/sweep/cornell/rectangles.npy
 
 The ground truths are rows of a prepared dataset's ``rectangles.npy`` (``(N, G, 4, 2)`` float32,
-NaN-padded; default data/prepared/cornell, after `dvc repro`), drawn with replacement to the batch
-size; without one, Cornell-like rectangles are drawn at the working resolution. Each top-1
+NaN-padded; default data/prepared/sweep/cornell, after `dvc repro`), drawn with replacement to the
+batch size; without one, Cornell-like rectangles are drawn at the working resolution. Each top-1
 prediction is a decoded-style rectangle (jaw = half the opening): most near one of the image's
 positives, the rest anywhere in the image, so that both outcomes and every stage of the metric
 occur. Both functions score the same batch, and their flags must agree.
@@ -29,8 +29,9 @@ from fogl.reporting.measurement import machine
 ROOT = Path(__file__).resolve().parents[1]
 
 OUT = ROOT / "reports" / "metric_speed.md"
-PREPARED = ROOT / "data" / "prepared" / "cornell" / "rectangles.npy"
-SIZE_PX = PrepareConfig.from_params(Params.load(ROOT / "params.yaml")).size_px  # working size
+PREPARED = ROOT / "data" / "prepared" / "sweep" / "cornell" / "rectangles.npy"
+# the tables' working size
+SIZE_PX = PrepareConfig.from_params(Params.load(ROOT / "params.yaml"), "sweep").size_px
 BATCH_SIZES = (200, 1400)
 NEAR_SHARE = 0.6  # predictions drawn around a positive; the rest anywhere in the image
 

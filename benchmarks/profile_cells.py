@@ -69,9 +69,11 @@ def cumulative(stats: pstats.Stats, suffix: str, name: str) -> float:
 
 
 def main() -> None:
-    settings = Settings.load(ROOT / "params.yaml")
+    settings = Settings.load(ROOT / "params.yaml", budget="sweep")
     torch.set_num_threads(settings.torch_threads)
-    data = Datasets.load(ROOT / "data/prepared/cornell", ROOT / "data/prepared/jacquard")
+    data = Datasets.load(
+        ROOT / "data/prepared/sweep/cornell", ROOT / "data/prepared/sweep/jacquard"
+    )
     rows, op_table = [], ""
     for i, spec in enumerate(CELLS):
         prof = cProfile.Profile()

@@ -414,7 +414,7 @@ def main() -> None:
         OUT_MD.write_text(report(r, r["command"]))
         return
     reps = 3 if args.quick else 20
-    settings = Settings.load(ROOT / "params.yaml")
+    settings = Settings.load(ROOT / "params.yaml", budget="sweep")
     torch.set_num_threads(settings.torch_threads)
     size, channels = settings.model.image_size, settings.model.channel_size
     step = stacked_step(ROBOTS, size, channels)
@@ -427,7 +427,9 @@ def main() -> None:
         "levers": levers(size, channels, reps),
     }
     print("roofline: ceilings, steps and levers measured", flush=True)
-    data = Datasets.load(ROOT / "data/prepared/cornell", ROOT / "data/prepared/jacquard")
+    data = Datasets.load(
+        ROOT / "data/prepared/sweep/cornell", ROOT / "data/prepared/sweep/jacquard"
+    )
     r["cells"] = cell_rates(settings, data, args.quick)
     r["seed_compute_s"] = seed_compute()
     command = "python benchmarks/roofline.py" + (" --quick" if args.quick else "")

@@ -53,9 +53,10 @@ FIG = ROOT / "reports" / "figures" / "benchmark_scaling.png"
 def setup(r: float, rounds: int | None = None, backbone: str = "grconvnet"):
     """(settings, prepared Cornell set, partition at ``r``, environment) of a FedAvg run built
     from params.yaml (the cells' own :func:`fogl.experiments.build_run`); ``rounds`` overrides
-    train.rounds."""
-    settings = Settings.load(ROOT / "params.yaml", {"train.rounds": rounds} if rounds else None)
-    data = Datasets.load(ROOT / "data/prepared/cornell")
+    sweep_budget.rounds."""
+    overrides = {"sweep_budget.rounds": rounds} if rounds else None
+    settings = Settings.load(ROOT / "params.yaml", overrides, budget="sweep")
+    data = Datasets.load(ROOT / "data/prepared/sweep/cornell")
     run = build_run(CellSpec("fedavg", r, backbone=backbone), settings, data)
     return (
         run.settings,

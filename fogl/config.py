@@ -118,6 +118,7 @@ class Params:
 
 
 HELDOUT_FOLDER = "heldout"
+JACQUARD_DEPTHS = ("perfect", "stereo")  # data.jacquard_depth
 
 
 @dataclass(frozen=True)
@@ -141,8 +142,22 @@ class DataConfig:
             Path(d.get("cornell_dir", str)),
             Path(d.get("jacquard_dir", str)),
             category_map(p),
-            d.get("jacquard_depth", str, choices=("perfect", "stereo")),
+            d.get("jacquard_depth", str, choices=JACQUARD_DEPTHS),
         )
+
+
+CALIBRATION_RAW = Path("data/calibration/raw")  # calibration_generate's output
+
+
+def calibration_data(p: Params) -> DataConfig:
+    """The calibration draw's raw folders (``data/calibration/raw/``), read as ``data.*`` reads
+    the tables' (its category map and Jacquard depth)."""
+    return DataConfig(
+        CALIBRATION_RAW / "synthetic-cornell",
+        CALIBRATION_RAW / "synthetic-jacquard",
+        category_map(p),
+        p.section("data").get("jacquard_depth", str, choices=JACQUARD_DEPTHS),
+    )
 
 
 def category_map(p: Params) -> Path | None:
@@ -185,9 +200,10 @@ class GenerateConfig:
     workers: int
 
     @classmethod
-    def from_params(cls, p: Params) -> GenerateConfig:
+    def from_params(cls, p: Params, seed: int | None = None) -> GenerateConfig:
+        """``generate.*``; with ``seed``, that draw instead of ``generate.seed`` (not read)."""
         g = p.section("generate")
-        cornell = CornellDraw.from_params(p, g.get("seed", int, low=0))
+        cornell = CornellDraw.from_params(p, g.get("seed", int, low=0) if seed is None else seed)
         return cls(
             cornell.seed,
             cornell.views_per_object,
@@ -201,17 +217,25 @@ class GenerateConfig:
 
 @dataclass(frozen=True)
 class CalibrationConfig:
-    """The calibration study (``calibration.*``): the generator seed of the benchmark it runs on
-    (another draw than the tables', whose images it never scores) and the number of folds the
-    held-out-object split deals the Cornell objects to."""
+    """The studies on the calibration draw (``calibration.*``): the generator seed of the
+    benchmark they run on (another draw than the tables', whose images they never score), the
+    number of folds the held-out-object split deals the Cornell objects to, and their seeds (the
+    study budget's, fewer where an hour allows fewer)."""
 
     generate_seed: int
     object_folds: int
+    seeds: tuple[int, ...]  # the studies on the calibration draw run once per seed
+    short_rounds: int  # leave-one-category-out and the transfer: this many study-budget rounds
 
     @classmethod
     def from_params(cls, p: Params) -> CalibrationConfig:
         c = p.section("calibration")
-        return cls(calibration_seed(p), c.get("object_folds", int, low=2))
+        return cls(
+            calibration_seed(p),
+            c.get("object_folds", int, low=2),
+            seed_list(c),
+            c.get("short_rounds", int, low=1),
+        )
 
     def check_apart(self, tables: GenerateConfig, source: str) -> None:
         """The calibration draw must not be the tables' benchmark."""
@@ -228,47 +252,112 @@ def calibration_seed(p: Params) -> int:
     return p.section("calibration").get("generate_seed", int, low=0)
 
 
-def calibration_draw(p: Params) -> CornellDraw:
-    """The calibration draw: the synthetic Cornell set and its held-out views as ``generate.*``
-    draws them, at ``calibration.generate_seed``."""
-    return CornellDraw.from_params(p, calibration_seed(p))
+def seed_list(section: Params) -> tuple[int, ...]:
+    """A section's ``seeds``: distinct integers >= 0, at least one (a seed deals the partition
+    and draws the initial model and every training step)."""
+    seeds = tuple(section.get_list("seeds", int))
+    if not seeds:
+        raise ConfigError(f"{section.source}: {section.key('seeds')} = [] must name a seed")
+    if any(s < 0 for s in seeds) or len(set(seeds)) != len(seeds):
+        raise ConfigError(
+            f"{section.source}: {section.key('seeds')} = {list(seeds)} must be distinct "
+            "integers >= 0"
+        )
+    return seeds
 
 
-def working_size(p: Params) -> int:
-    """``prepare.size_px``, the working resolution: GR-ConvNet's two stride-2 convolutions and
-    two transposed ones need it divisible by 4."""
-    s = p.section("prepare")
-    size = s.get("size_px", int, low=8)
+BUDGETS = ("study", "sweep")  # params.yaml's sections study_budget and sweep_budget
+
+
+@dataclass(frozen=True)
+class Budget:
+    """One of the two training budgets (``study_budget``, ``sweep_budget``): how long the robots
+    train, at what working resolution, and over which seeds. Every other setting (optimiser,
+    augmentation, FOGL's knobs, the data) is shared. The *study budget* runs the focus experiment
+    and the studies (studies/dvc.yaml), the *sweep budget* the five table stages."""
+
+    name: str  # study | sweep
+    seeds: tuple[int, ...]  # every run at this budget runs once per seed
+    size_px: int  # working resolution: the prepared images are size_px x size_px
+    rounds: int  # communication rounds R
+    local_epochs: int  # local epochs E per round
+    lr_decay: float  # the learning rate x this every round
+    evaluate_every: int  # test accuracy every k rounds (and at the last)
+
+    @property
+    def section(self) -> str:
+        return f"{self.name}_budget"
+
+    @classmethod
+    def from_params(cls, p: Params, name: str, seeds: tuple[int, ...] | None = None) -> Budget:
+        """The budget ``name`` (study | sweep); with ``seeds``, over those instead of its own
+        (whose key is then not read)."""
+        b = _budget_section(p, name)
+        return cls(
+            name,
+            seed_list(b) if seeds is None else tuple(seeds),
+            working_size(p, name),
+            b.get("rounds", int, low=2),  # FOGL needs a round for Step 2
+            b.get("local_epochs", int, low=1),
+            b.get("lr_decay", float, low=0.0, high=1.0, low_open=True),
+            b.get("evaluate_every", int, low=1),
+        )
+
+    def text(self) -> str:
+        """``16 rounds x 5 local epochs at 32 px, learning rate constant, seeds [0, 1]``."""
+        lr = "constant" if self.lr_decay == 1.0 else f"x{self.lr_decay:g} a round"
+        return (
+            f"{self.rounds} rounds x {self.local_epochs} local epochs at {self.size_px} px, "
+            f"learning rate {lr}, seeds {list(self.seeds)}"
+        )
+
+
+def _budget_section(p: Params, name: str) -> Params:
+    if name not in BUDGETS:
+        raise ValueError(f"unknown budget {name!r}; known: {list(BUDGETS)}")
+    return p.section(f"{name}_budget")
+
+
+def working_size(p: Params, budget: str) -> int:
+    """A budget's ``size_px``, its working resolution: GR-ConvNet's two stride-2 convolutions
+    and two transposed ones need it divisible by 4."""
+    b = _budget_section(p, budget)
+    size = b.get("size_px", int, low=8)
     if size % 4:
-        raise ConfigError(f"{p.source}: {s.key('size_px')} = {size} must be divisible by 4")
+        raise ConfigError(f"{p.source}: {b.key('size_px')} = {size} must be divisible by 4")
     return size
+
+
+def study_budget(p: Params) -> Budget:
+    """``study_budget``: the focus experiment and the studies."""
+    return Budget.from_params(p, "study")
+
+
+def sweep_budget(p: Params) -> Budget:
+    """``sweep_budget``: the five table stages."""
+    return Budget.from_params(p, "sweep")
+
+
+def calibration_budget(p: Params) -> Budget:
+    """The study budget over ``calibration.seeds``: the studies on the calibration draw."""
+    return Budget.from_params(p, "study", seed_list(p.section("calibration")))
 
 
 @dataclass(frozen=True)
 class PrepareConfig:
-    size_px: int
+    size_px: int  # the budget's working resolution
     cornell_crop_px: int
     jacquard_crop_px: int
 
     @classmethod
-    def from_params(cls, p: Params) -> PrepareConfig:
+    def from_params(cls, p: Params, budget: str) -> PrepareConfig:
+        """The prepare section at ``budget``'s (study | sweep) working size."""
         s = p.section("prepare")
         return cls(
-            working_size(p),
+            working_size(p, budget),
             s.get("cornell_crop_px", int, low=8),
             s.get("jacquard_crop_px", int, low=8),
         )
-
-
-def run_seeds(p: Params) -> tuple[int, ...]:
-    """The top-level ``seeds``: every table cell and the focus experiment run once per seed (a
-    seed deals the partition and draws the initial model and every training step)."""
-    seeds = tuple(p.get_list("seeds", int))
-    if not seeds:
-        raise ConfigError(f"{p.source}: seeds = [] must name at least one seed")
-    if any(s < 0 for s in seeds) or len(set(seeds)) != len(seeds):
-        raise ConfigError(f"{p.source}: seeds = {list(seeds)} must be distinct integers >= 0")
-    return seeds
 
 
 def non_iid_ratio(p: Params) -> float:
@@ -279,7 +368,7 @@ def non_iid_ratio(p: Params) -> float:
 @dataclass(frozen=True)
 class PartitionConfig:
     """How the robots' shards are dealt (the non-IID ratio r is the run's, not the section's;
-    ``seed`` is the first of ``seeds``, see :meth:`with_seed`)."""
+    ``seed`` is the run's, see :meth:`fogl.experiments.settings.Settings.with_seed`)."""
 
     seed: int
     n_robots: int
@@ -288,7 +377,7 @@ class PartitionConfig:
     robot_categories: tuple[str, ...]
 
     @classmethod
-    def from_params(cls, p: Params) -> PartitionConfig:
+    def from_params(cls, p: Params, seed: int) -> PartitionConfig:
         from .data.categories import ROBOT_CATEGORIES
 
         s = p.section("partition")
@@ -301,9 +390,16 @@ class PartitionConfig:
                 f"{p.source}: partition.robot_categories has unknown categories {unknown}; known: "
                 f"{list(ROBOT_CATEGORIES)}"
             )
+        n_robots = s.get("n_robots", int, low=1)
+        if n_robots > len(robot_categories):
+            raise ConfigError(
+                f"{p.source}: partition.n_robots = {n_robots} is more robots than the "
+                f"{len(robot_categories)} categories of partition.robot_categories (each robot is "
+                "dominated by a category of its own)"
+            )
         return cls(
-            run_seeds(p)[0],
-            s.get("n_robots", int, low=1),
+            seed,
+            n_robots,
             s.get("test_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),
             s.get("val_fraction", float, low=0.0, high=1.0, low_open=True, high_open=True),
             robot_categories,

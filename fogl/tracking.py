@@ -164,6 +164,7 @@ def _log_batch(
 def settings_params(settings) -> dict:
     t = settings.train
     return {
+        "budget": settings.budget,
         "rounds": settings.rounds,
         "local_epochs": t.epochs,
         "batch_size": t.batch_size,

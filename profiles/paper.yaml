@@ -5,8 +5,26 @@
 generate:
   jacquard_size_px: 1024        # Jacquard's own image size
 
-prepare:
+# both budgets at the paper's: 50 rounds x 5 local epochs at 224 px, over three seeds
+study_budget:
+  seeds: [0, 1, 2]
   size_px: 224                  # GR-ConvNet's reference input
+  rounds: 50                    # the paper's R
+  local_epochs: 5               # the paper's E
+  lr_decay: 1.0                 # GR-ConvNet's reference Adam has no schedule
+  evaluate_every: 5
+sweep_budget:
+  seeds: [0, 1, 2]
+  size_px: 224
+  rounds: 50
+  local_epochs: 5
+  lr_decay: 1.0
+  evaluate_every: 5
+
+calibration:
+  short_rounds: 12              # leave-one-category-out and the transfer: a quarter of the rounds
+
+prepare:
   cornell_crop_px: 300
 
 model:
@@ -18,25 +36,18 @@ model:
   resnet50_input_px: 224
 
 train:
-  rounds: 50                    # the paper's R
-  local_epochs: 5               # the paper's E
   batch_size: 8                 # GR-ConvNet's reference batch
   lr: 0.001                     # GR-ConvNet's reference Adam learning rate
-  lr_decay: 0.966               # the default schedule stretched to 50 rounds: 0.75^6 = 0.178
-                                # over 6 rounds, 0.966^50 = 0.177 over 50
 
 regressors:                     # AlexNet and ResNet-50 at the same budget
-  rounds: 50
   local_epochs: 5
   batch_size: 8
-  step1_max_rounds: 25
 
 distill:
   steps: 32                     # 32 x 32 = 1024 server images a round: one pass over Exp 2's
   batch_size: 32                # 1008 (the default, 4 x 16 = 64, is 1/16 of one)
 
-fogl:
-  step1_max_rounds: 25          # half the rounds; the rule ends Step 1 after 4 at gamma = 3
+fogl:                           # its Step-1 cap: half the rounds (fogl.step1_max_share), 25
   aux_eval_images: 0            # FOGL-l scores every server image
 
 pretrain:

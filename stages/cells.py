@@ -1,10 +1,10 @@
 """Stage `cells@<table>`: one table's cells (those no earlier table ran, see
 fogl.experiments.paper.sweep_groups), once per seed, in a process pool (compute.workers
 processes, one torch thread each) or as tasks on a Ray cluster (compute.backend: ray,
-docs/cluster.md), each run logged to MLflow (tracking.uri).
+docs/cluster.md), each run logged to MLflow (tracking.uri). At the sweep budget, over its seeds.
 
-Reads: seeds, partition, prepare.size_px, model, train, regressors, fedprox, distill, server, fogl,
-pretrain, compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/,
+Reads: sweep_budget, partition, model, train, regressors, fedprox, distill, server, fogl, pretrain,
+compute, tracking   Writes: results/cells/<table>/cells.json, results/models/<table>/,
 and each cell's wall time to results/timing/<table>.json (not a DVC output: the same params give
 the same bytes in the outputs)
 """
@@ -15,6 +15,7 @@ from pathlib import Path
 from fogl.cli import run
 from fogl.compute import Backend, check_store_for
 from fogl.config import Params
+from fogl.data.prepared import PreparedRoot
 from fogl.errors import ConfigError
 from fogl.experiments.cache import CellCache
 from fogl.experiments.cluster import RayCluster
@@ -23,15 +24,14 @@ from fogl.experiments.pool import PoolJob, run_cells
 from fogl.experiments.settings import Settings
 from fogl.io import atomic_dir, write_json
 
-CORNELL, JACQUARD = Path("data/prepared/cornell"), Path("data/prepared/jacquard")
-HELDOUT = Path("data/prepared/cornell-heldout")
+PREPARED = PreparedRoot.of_budget("sweep")
 TIMING = Path("results/timing")
 
 
 def read_params(p: Params) -> dict:
     tracking = p.section("tracking")
     cfg = {
-        "settings": Settings.from_params(p),
+        "settings": Settings.from_params(p, "sweep"),
         "backend": Backend.from_params(p),
         "device": p.section("compute").get("device", str),
         "mlflow": tracking.get("mlflow", bool),
@@ -55,7 +55,7 @@ def main() -> None:
         settings = cluster.settings
         print(f"cells@{group}: {cluster.describe()}", flush=True)
     # finished cells are kept across runs: a stopped or failed stage redoes only the rest
-    cache = CellCache(settings, (CORNELL, JACQUARD, HELDOUT), cfg["max_model_mb"])
+    cache = CellCache(settings, PREPARED.folders, cfg["max_model_mb"])
 
     def on_result(result):
         if cfg["mlflow"]:
@@ -74,11 +74,12 @@ def main() -> None:
     with atomic_dir(models_root) as models, atomic_dir(cells_root) as out:
         job = PoolJob(
             "params.yaml",
-            str(CORNELL),
-            str(JACQUARD),
+            "sweep",
+            str(PREPARED.cornell),
+            str(PREPARED.jacquard),
             models_dir=str(models),
             max_model_mb=cfg["max_model_mb"],
-            heldout_dir=str(HELDOUT),
+            heldout_dir=str(PREPARED.heldout),
         )
         results = run_cells(
             groups[group], job, backend.workers, on_result, group, cache, cluster and cluster.run

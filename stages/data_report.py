@@ -30,13 +30,13 @@ from fogl.data.categories import (
     table_i_markdown,
 )
 from fogl.data.cornell import index_cornell, read_cornell_image, read_object_names
-from fogl.data.prepared import PreparedDataset, load_prepared
+from fogl.data.prepared import PreparedDataset, PreparedRoot, load_prepared
 from fogl.errors import ConfigError
 from fogl.io import atomic_file
 from fogl.reporting.overlays import contact_sheet, draw_rectangles
 
 SYNTHETIC = Path("data/raw/synthetic-cornell")
-PREPARED = Path("data/prepared/cornell")
+PREPARED = PreparedRoot.of_budget("study").cornell  # the working images the question is asked on
 SYNTHETIC_SHEET = Path("reports/figures/synthetic_contact_sheet.png")
 PREPARED_SHEET = Path("reports/figures/prepared_contact_sheet.png")
 TABLE_OUT = Path("reports/recategorisation.md")

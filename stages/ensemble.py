@@ -113,7 +113,17 @@ def main() -> None:
         per_seed.append(metrics)
         curves += curve
         first = first or drawn
-    summary = {"cell": spec.label, "seeds": list(settings.seeds)}
+    summary = {
+        "cell": spec.label,
+        "budget": {
+            "name": "study",
+            "rounds": settings.rounds,
+            "local_epochs": settings.train.epochs,
+            "size_px": settings.model.image_size,
+            "lr_decay": settings.train.lr_decay,
+        },
+        "seeds": list(settings.seeds),
+    }
     ivs = {k: mean_ci(m[k] for m in per_seed) for k in ("fogl_accuracy", "base_accuracy", "gain")}
     for key, iv in ivs.items():  # the gain is paired: both runs of a seed share its partition
         summary[key] = {"mean": round(iv.mean, 2), "ci95": _rounded(iv.half_width)}

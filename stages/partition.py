@@ -1,24 +1,25 @@
 """Stage `partition`: test set, server auxiliary set and non-IID robot shards for the focus ratio r,
-one partition per seed.
+one partition per seed of the study budget (the focus experiment's).
 
-Reads: seeds, r, partition.*   Writes: data/shards/seed-<s>/shards.json, .../stats.csv
+Reads: study_budget.seeds, r, partition.*   Writes: data/shards/seed-<s>/shards.json, .../stats.csv
 """
 
 import csv
 from pathlib import Path
 
 from fogl.cli import run
-from fogl.config import Params, PartitionConfig, non_iid_ratio, run_seeds
+from fogl.config import Params, PartitionConfig, non_iid_ratio, seed_list
 from fogl.data.partition import make_partition, shard_statistics
-from fogl.data.prepared import load_prepared
+from fogl.data.prepared import PreparedRoot, load_prepared
 from fogl.io import atomic_dir, seed_path, write_json
 
-PREPARED = Path("data/prepared/cornell")
+PREPARED = PreparedRoot.of_budget("study").cornell
 OUT = Path("data/shards")
 
 
 def read_params(p: Params) -> tuple[PartitionConfig, float, tuple[int, ...]]:
-    return PartitionConfig.from_params(p), non_iid_ratio(p), run_seeds(p)
+    seeds = seed_list(p.section("study_budget"))
+    return PartitionConfig.from_params(p, seeds[0]), non_iid_ratio(p), seeds
 
 
 def main() -> None:

@@ -2,7 +2,7 @@
 the side-by-side with the paper (values and qualitative claims), every entry the mean over the
 seeds with its 95% interval and every claim a verdict on a paired interval.
 
-Reads: seeds; results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
+Reads: sweep_budget; results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
 reports/tables/paper_vs_ours.md, reports/tables/claims.{json,md}, reports/tables/fogl_summary.md,
 reports/tables/learning_curves.png
 
@@ -17,7 +17,7 @@ from collections import Counter
 from pathlib import Path
 
 from fogl.cli import run
-from fogl.config import Params, run_seeds
+from fogl.config import Budget, Params, sweep_budget
 from fogl.errors import DataError
 from fogl.experiments.paper import TABLES, sweep_groups
 from fogl.io import atomic_dir, write_json
@@ -60,12 +60,13 @@ def load_cells(seeds: tuple[int, ...]) -> dict[str, list[dict]]:
     return cells
 
 
-def read_params(p) -> tuple[int, ...]:
-    return run_seeds(p)
+def read_params(p) -> Budget:
+    return sweep_budget(p)
 
 
 def main() -> None:
-    seeds = read_params(Params.load())
+    budget = read_params(Params.load())
+    seeds = budget.seeds
     cells = load_cells(seeds)
     accuracy = {label: [r["accuracy"] for r in runs] for label, runs in cells.items()}
     untrained = {label: sum(not r["trained"] for r in runs) for label, runs in cells.items()}
@@ -77,14 +78,15 @@ def main() -> None:
             "# Paper versus ours",
             "",
             "Grasp accuracy (%), ours / paper. Ours: the synthetic Cornell-format benchmark at "
-            f"the default scale (see the README), {CI_NOTE} ({len(seeds)} seeds: "
-            f"{', '.join(map(str, seeds))}). {note}",
+            f"the sweep budget ({budget.text()}; see the README), {CI_NOTE}. {note}",
             "",
         ]
         for table in TABLES:
             values = table_values(table, accuracy, untrained)
             failures = failures or any_untrained(values)
-            (tmp / f"table{table.number}.md").write_text(render_markdown(table, values, note))
+            (tmp / f"table{table.number}.md").write_text(
+                render_markdown(table, values, note, budget)
+            )
             (tmp / f"table{table.number}.tex").write_text(render_latex(table, values))
             with (tmp / f"table{table.number}.csv").open("w", newline="") as f:
                 csv.writer(f, lineterminator="\n").writerows(render_csv_rows(table, values))

@@ -1,7 +1,8 @@
 """Stage `validate`: every param that any stage reads, checked before any stage runs.
 
 DVC deletes a stage's outputs before it runs the stage's command, so a bad value found by the
-stage itself (r = 1.5, algorithm = foo, train.rounds = 0, a data folder that does not exist)
+stage itself (r = 1.5, algorithm = foo, sweep_budget.rounds = 0, partition.n_robots = 1000, a
+data folder that does not exist)
 would cost its previous outputs. Every other stage depends on this stage's output, so DVC runs
 it first and stops on a bad value before anything is deleted. The output is one fixed line: it
 does not change with the params, so a valid change reruns only the stages that read it.
@@ -15,16 +16,17 @@ from pathlib import Path
 from fogl.cli import run
 from fogl.compute import Backend, check_store_for
 from fogl.config import (
+    BUDGETS,
     CalibrationConfig,
     DataConfig,
     GenerateConfig,
     Params,
-    PartitionConfig,
     PrepareConfig,
     non_iid_ratio,
 )
 from fogl.errors import ConfigError
 from fogl.experiments.focus import focus_settings
+from fogl.experiments.settings import Settings
 from fogl.io import atomic_file
 
 OUT = Path("results/validated.txt")
@@ -36,10 +38,11 @@ def read_params(p: Params) -> DataConfig:
     """What every stage's read_params reads (tests/test_pipeline_files.py checks the union)."""
     generate = GenerateConfig.from_params(p)
     CalibrationConfig.from_params(p).check_apart(generate, p.source)
-    PrepareConfig.from_params(p)
-    PartitionConfig.from_params(p)
     non_iid_ratio(p)
-    focus_settings(p)  # the focus cell (r, algorithm, ...) and every simulation section
+    focus_settings(p)  # the focus cell (r, algorithm, ...) and every section at the study budget
+    for budget in BUDGETS:  # each budget with every simulation section (the partition too)
+        PrepareConfig.from_params(p, budget)
+        Settings.from_params(p, budget)
     backend = Backend.from_params(p)
     tracking = p.section("tracking")
     tracking.get("mlflow", bool)

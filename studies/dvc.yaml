@@ -9,7 +9,7 @@
 stages:
   # ---------------------------------------------------------------- the calibration draw
   # The synthetic benchmark drawn with calibration.generate_seed (never generate.seed), generated
-  # and prepared as the generate and prepare stages do for the tables.
+  # and prepared as the generate and prepare stages do for the tables (both budgets' sizes).
   calibration_generate:
     wdir: ..
     cmd: python studies/stages/calibration_generate.py
@@ -34,9 +34,13 @@ stages:
       - calibration.generate_seed
       - generate.cornell_views_per_object
       - generate.heldout_views_per_object
+      - generate.jacquard_objects
+      - generate.jacquard_scenes_per_object
+      - generate.jacquard_size_px
       - generate.workers
     outs:
       - data/calibration/raw/synthetic-cornell
+      - data/calibration/raw/synthetic-jacquard
 
   calibration_prepare:
     wdir: ..
@@ -60,12 +64,20 @@ stages:
       - studies/stages/calibration_prepare.py
       - results/validated.txt
       - data/calibration/raw/synthetic-cornell
+      - data/calibration/raw/synthetic-jacquard
     params:
       - data.category_map
+      - data.jacquard_depth
       - prepare
+      - study_budget.size_px
+      - sweep_budget.size_px
     outs:
-      - data/calibration/prepared/cornell
-      - data/calibration/prepared/cornell-heldout
+      - data/calibration/prepared/study/cornell
+      - data/calibration/prepared/study/cornell-heldout
+      - data/calibration/prepared/study/jacquard
+      - data/calibration/prepared/sweep/cornell
+      - data/calibration/prepared/sweep/cornell-heldout
+      - data/calibration/prepared/sweep/jacquard
 
   # ---------------------------------------------------------------- the calibration report
   # Central training (image-wise, held-out objects, leave-one-category-out, single-category
@@ -111,15 +123,16 @@ stages:
       - fogl/reporting/intervals.py
       - fogl/reporting/measurement.py
       - fogl/studies/__init__.py
+      - fogl/studies/budgets.py
       - fogl/studies/calibration.py
       - fogl/studies/common.py
       - studies/stages/calibration.py
       - results/validated.txt
-      - data/calibration/prepared/cornell
-      - data/calibration/prepared/cornell-heldout
+      - data/calibration/prepared/study/cornell
+      - data/calibration/prepared/study/cornell-heldout
+      - reports/budget_candidates.json
     params:
-      - seeds
-      - prepare.size_px
+      - study_budget
       - partition
       - model
       - train
@@ -184,11 +197,10 @@ stages:
       - fogl/studies/convergence.py
       - studies/stages/convergence.py
       - results/validated.txt
-      - data/calibration/prepared/cornell
-      - data/calibration/prepared/cornell-heldout
+      - data/calibration/prepared/study/cornell
+      - data/calibration/prepared/study/cornell-heldout
     params:
-      - seeds
-      - prepare.size_px
+      - study_budget
       - partition
       - model
       - train
@@ -200,6 +212,7 @@ stages:
       - pretrain
       - compute
       - calibration.generate_seed
+      - calibration.seeds
     outs:
       - reports/convergence.md:
           cache: false
@@ -250,11 +263,10 @@ stages:
       - fogl/studies/common.py
       - studies/stages/backbone_budget.py
       - results/validated.txt
-      - data/calibration/prepared/cornell
-      - data/calibration/prepared/cornell-heldout
+      - data/calibration/prepared/sweep/cornell
+      - data/calibration/prepared/sweep/cornell-heldout
     params:
-      - seeds
-      - prepare.size_px
+      - sweep_budget
       - partition
       - model
       - train
@@ -266,6 +278,7 @@ stages:
       - pretrain
       - compute
       - calibration.generate_seed
+      - calibration.seeds
     outs:
       - reports/backbone_budget.md:
           cache: false
@@ -315,11 +328,10 @@ stages:
       - fogl/studies/fogl_mechanism.py
       - studies/stages/fogl_mechanism.py
       - results/validated.txt
-      - data/prepared/cornell
-      - data/prepared/cornell-heldout
+      - data/prepared/study/cornell
+      - data/prepared/study/cornell-heldout
     params:
-      - seeds
-      - prepare.size_px
+      - study_budget
       - partition
       - model
       - train

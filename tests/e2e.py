@@ -14,16 +14,26 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 
 # The tiny pipeline: every stage and every table cell of the sweep, in a few minutes on a laptop.
-TINY_PIPELINE = {
-    # one seed for the sweep (the tables over several seeds: tests/test_tables_stage.py); the
-    # focus path runs two in tests/test_pipeline_e2e.py
+TINY_BUDGET = {
     "seeds": [0],
+    "size_px": 16,
+    "rounds": 2,
+    "local_epochs": 1,
+    "lr_decay": 0.75,
+    "evaluate_every": 1,
+}
+TINY_PIPELINE = {
+    # both budgets alike and tiny: one seed for the sweep (the tables over several seeds:
+    # tests/test_tables_stage.py); the focus path runs two in tests/test_pipeline_e2e.py; two
+    # rounds, the fewest FOGL runs in (Step 1, then Step 2); one step a round (a robot holds a
+    # few dozen images, batch 64)
+    "study_budget": TINY_BUDGET,
+    "sweep_budget": TINY_BUDGET,
     "generate": {
         "jacquard_objects": 3,
         "jacquard_scenes_per_object": 1,
         "heldout_views_per_object": 1,
     },
-    "prepare": {"size_px": 16},
     # a small test split (the held-out views add one image of each of the 184 instances)
     "partition": {"n_robots": 3, "test_fraction": 0.05},
     # ResNet-50 at a quarter of its width: its 23.5M parameters were most of the sweep's time
@@ -33,14 +43,12 @@ TINY_PIPELINE = {
         "resnet50_input_px": 16,
         "resnet50_width": 16,
     },
-    # one step a round: a robot holds a few dozen images
-    "train": {"rounds": 2, "local_epochs": 1, "batch_size": 64},
-    # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here);
-    # two rounds, the fewest FOGL runs in (Step 1, then Step 2)
-    "regressors": {"rounds": 2, "local_epochs": 1, "step1_max_rounds": 1, "batch_size": 64},
+    "train": {"batch_size": 64},
+    # batch 64: a quarter of the default's steps (ResNet-50's steps are most of the sweep here)
+    "regressors": {"local_epochs": 1, "batch_size": 64},
     "distill": {"steps": 1},
     "server": {"aux_copies": 2},
-    "fogl": {"step1_max_rounds": 1, "aux_eval_images": 8},
+    "fogl": {"aux_eval_images": 8},
     "pretrain": {"epochs": 1},
 }
 # pytest-xdist groups (`make test` distributes with --dist loadgroup): the fault tests, which

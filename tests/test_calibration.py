@@ -50,7 +50,7 @@ from fogl.studies.calibration import (
 
 from .tiny import CATEGORIES, tiny_prepared, tiny_settings
 
-SETTINGS = tiny_settings(**{"train.rounds": 2, "train.local_epochs": 1, "fogl.step1_max_rounds": 1})
+SETTINGS = tiny_settings(**{"sweep_budget.rounds": 2, "sweep_budget.local_epochs": 1})
 # objects per robot category: the first has a single object, the others 2, 3 and 4
 N_OBJECTS = dict(zip(CATEGORIES, (1, 2, 3, 4, 1)))
 
@@ -111,7 +111,7 @@ def test_object_folds_hold_out_whole_objects():
 
 def test_more_folds_than_objects_is_refused():
     with pytest.raises(ConfigError, match="calibration.object_folds = 10 exceeds the 9"):
-        StudyData(SETTINGS, DATA, 10).folds(0)
+        StudyData(SETTINGS, DATA, 10, 1).folds(0)
 
 
 def test_leave_category_out_never_trains_on_it():
@@ -130,7 +130,7 @@ def test_image_wise_central_training_is_the_oracle_cell():
     oracle = run_cell(CellSpec("oracle", 0.0, seed=1), SETTINGS, data)
     assert got == oracle.accuracy
     # the study's image-wise task: the Oracle's steps, given explicitly
-    assert StudyData(SETTINGS, data, 2).run(("image", 1))["correct"].mean() * 100 == got
+    assert StudyData(SETTINGS, data, 2, 1).run(("image", 1))["correct"].mean() * 100 == got
     # held-out views are scored with the split
     heldout = tiny_prepared(per_category=2, seed=9)
     both = Datasets(PREPARED, None, heldout)
@@ -201,7 +201,7 @@ def test_targets_are_two_sided_and_read_with_their_interval():
 
 
 def test_the_report_names_its_draw_splits_and_figures(tmp_path):
-    study = StudyData(SETTINGS, DATA, 2)
+    study = StudyData(SETTINGS, DATA, 2, 1)
     per_seed, single = run_study(study, (0, 1), workers=1)
     assert single == [CATEGORIES[0]]
     paths = ReportPaths(tmp_path / "c.md", tmp_path / "c.json", tmp_path / "f" / "t.png")
@@ -233,6 +233,11 @@ def test_the_report_names_its_draw_splits_and_figures(tmp_path):
         assert p["object_gap"] == pytest.approx(
             p["image_wise_object_categories"] - p["object_wise"]
         )
+        # leave-one-category-out is read against the image-wise model of its own, short schedule
+        assert p["category_gap"] == pytest.approx(p["image_wise_short"] - p["leave_category_out"])
+        steps = p["n_steps"]
+        assert steps["image_short"] * SETTINGS.rounds == steps["image"]  # 1 of 2 rounds
+        assert set(steps["category"]) == {steps["image_short"]}
         assert p["object_categories"] == list(CATEGORIES[1:4])
         assert len(p["transfer_matrix"]) == 3
         # the federated figures, paired within the seed
@@ -249,7 +254,7 @@ def test_the_federated_cells_are_the_tables_cells():
     the study has one)."""
     from fogl.studies.calibration import _cell
 
-    study = StudyData(SETTINGS, DATA, 2)
+    study = StudyData(SETTINGS, DATA, 2, 1)
     got = _cell(study, 0, "fedavg", 1.0, 1)
     cell = run_cell(CellSpec("fedavg", 1.0, seed=0, replica=1), SETTINGS, DATA)
     assert got["accuracy"] == cell.accuracy and got["n_test"] == cell.n_test

@@ -45,7 +45,9 @@ def _sweep(specs, prepared_dir, tmp: Path, cache, monkeypatch):
 
     monkeypatch.setattr(pool_module, "_run", counting_run)
     models = tmp / "models"
-    job = PoolJob(str(PARAMS), str(prepared_dir), None, tuple(TINY.items()), str(models), 20.0)
+    job = PoolJob(
+        str(PARAMS), "sweep", str(prepared_dir), None, tuple(TINY.items()), str(models), 20.0
+    )
     return run_cells(specs, job, workers=1, cache=cache), computed
 
 

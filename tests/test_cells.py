@@ -13,16 +13,15 @@ from .tiny import tiny_prepared
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
 TINY = {
-    "prepare.size_px": 16,
+    "sweep_budget.size_px": 16,
     "model.channel_size": 4,
-    "train.rounds": 3,
-    "train.local_epochs": 1,
+    "sweep_budget.rounds": 3,
+    "sweep_budget.local_epochs": 1,
     "partition.n_robots": 4,
     "partition.test_fraction": 0.25,
     "partition.val_fraction": 0.2,
     "distill.steps": 1,
     "pretrain.epochs": 1,
-    "fogl.step1_max_rounds": 2,
     "server.aux_copies": 2,
 }
 
@@ -30,7 +29,7 @@ TINY = {
 @pytest.fixture(scope="module")
 def world():
     prepared = tiny_prepared()
-    return Settings.load(PARAMS, TINY), Datasets(prepared, prepared)
+    return Settings.load(PARAMS, TINY, budget="sweep"), Datasets(prepared, prepared)
 
 
 @pytest.mark.parametrize(
@@ -98,7 +97,7 @@ def test_bad_overrides_fail_before_the_pool_starts(tmp_path):
     from fogl.experiments.pool import PoolJob, run_cells
 
     with pytest.raises(ConfigError, match="train.batch_size"):
-        job = PoolJob(str(PARAMS), str(tmp_path), overrides=(("train.batch_size", 1),))
+        job = PoolJob(str(PARAMS), "sweep", str(tmp_path), overrides=(("train.batch_size", 1),))
         run_cells([CellSpec("fedavg", 1.0)] * 2, job, workers=2)
 
 

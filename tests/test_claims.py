@@ -48,11 +48,11 @@ KNOWN = {
     # FedAvg falls by 10 points per quarter of r: slope -40 per unit r; the other six rows are
     # flat: mean slope -40 / 7
     "II.falls": (_row(2, "FedAvg", [90, 80, 70, 60, 50]), -40 / 7),
-    # FOGL-Avg wins at r = 0.25, 0.5, 0.75, FOGL-Prox loses at r = 1.0, the rest tie (a tie is
-    # no win): 3 of 12 non-IID cells; an IID win does not count
+    # FOGL-Avg gains 1 point at r = 0.25, 0.5, 0.75, FOGL-Prox loses 1 at r = 1.0, the rest
+    # tie: a mean gain of 2 / 12 over the 12 non-IID cells; the IID gain of 49 does not count
     "II.wins": (
         _row(2, "FOGL-Avg", [99, 51, 51, 51]) | {(2, "FOGL-Prox", "r=1.0"): 49.0},
-        100 * 3 / 12,
+        2 / 12,
     ),
     # FOGL-Avg gains 10 points at r = 1.0 only: the least-squares weights over r are
     # (-0.8, -0.4, 0, 0.4, 0.8), slope 8 for FOGL-Avg, 0 for the other two: mean 8 / 3
@@ -147,7 +147,14 @@ def test_the_paper_values_give_the_papers_quoted_figures():
     assert got["VI.light.alexnet"] == pytest.approx(1.41, abs=0.005)
     assert got["VI.light.resnet50"] == pytest.approx(1.12, abs=0.005)
     assert got["VI.light.grconvnet"] == pytest.approx(0.35, abs=0.006)
-    assert got["II.wins"] == 100.0 and got["II.falls"] < -30
+    # FOGL beats its base in all 12 non-IID cells of the paper's Table II: a mean gain > 0
+    assert got["II.wins"] > 0 and got["II.falls"] < -30
+    gains = [
+        paper[(2, f"FOGL-{s}", c)] - paper[(2, b, c)]
+        for s, b in (("Avg", "FedAvg"), ("Prox", "FedProx"), ("Nova", "FedNova"))
+        for c in ("r=0.25", "r=0.5", "r=0.75", "r=1.0")
+    ]
+    assert min(gains) > 0 and got["II.wins"] == pytest.approx(sum(gains) / 12)
     # every claim holds on the paper's own values
     assert all(c.rule.holds_at(got[c.id]) for c in CLAIMS)
 

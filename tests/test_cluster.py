@@ -19,6 +19,7 @@ import pytest
 import yaml
 
 from fogl.compute import Backend
+from fogl.data.prepared import PreparedRoot
 from fogl.experiments.cluster import RayCluster
 from fogl.experiments.loopback_cluster import LoopbackCluster
 from fogl.experiments.paper import sweep_groups
@@ -145,17 +146,18 @@ def test_a_closed_run_cancels_its_cells_while_the_driver_stays(
     import ray
 
     repo = tiny_pipeline_repo
-    settings = Settings.load(repo / "params.yaml")
+    settings = Settings.load(repo / "params.yaml", budget="sweep")
     # every table's cells: without the cancellation they would run for half a minute more
     specs = [cell for cells in sweep_groups(settings.seeds).values() for cell in cells]
-    prepared = repo / "data" / "prepared"
+    prepared = PreparedRoot(repo / PreparedRoot.of_budget("sweep").path)
     job = PoolJob(
         str(repo / "params.yaml"),
-        str(prepared / "cornell"),
-        str(prepared / "jacquard"),
+        "sweep",
+        str(prepared.cornell),
+        str(prepared.jacquard),
         models_dir=str(tmp_path),
         max_model_mb=20.0,
-        heldout_dir=str(prepared / "cornell-heldout"),
+        heldout_dir=str(prepared.heldout),
     )
     on = RayCluster.join(Backend("ray", 1, cluster.address), settings, "cpu")
     try:

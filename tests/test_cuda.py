@@ -19,7 +19,7 @@ TOLERANCE_POINTS = 15.0
 
 def _cell(device: str):
     p = tiny_prepared()
-    settings = tiny_settings(**{"compute.device": device, "train.rounds": 3})
+    settings = tiny_settings(**{"compute.device": device, "sweep_budget.rounds": 3})
     return build_run(SPEC, settings, Datasets(p, p)).execute()
 
 

@@ -30,11 +30,10 @@ pytestmark = [pytest.mark.slow, pytest.mark.deploy, pytest.mark.xdist_group(DEPL
 # (three robots: every message starts a ClientApp process, a few CPU-seconds each)
 RUN = {
     "partition.n_robots": 3,
-    "train.rounds": 2,
-    "fogl.step1_max_rounds": 1,
+    "sweep_budget.rounds": 2,
     "compute.torch_threads": 1,
 }
-LONGER = {**RUN, "train.rounds": 5, "fogl.step1_max_rounds": 4}  # for the killed SuperNode
+LONGER = {**RUN, "sweep_budget.rounds": 5}  # for the killed SuperNode
 SPEC = CellSpec("fedavg", 1.0, "fogl")
 RUN_SECONDS = 600  # one deployed run, at most
 
@@ -45,7 +44,7 @@ def federation(tmp_path_factory):
     for name, overrides in (("params.yaml", RUN), ("longer.yaml", LONGER)):
         params = Params.load(PARAMS).with_overrides({**TINY, **overrides})
         (root / name).write_text(yaml.safe_dump(params.data))
-    settings = Settings.load(PARAMS, {**TINY, **RUN})
+    settings = Settings.load(PARAMS, {**TINY, **RUN}, budget="sweep")
     prepared = tiny_prepared()
     run = build_run(SPEC, settings, Datasets(prepared))
     partition = partition_for(prepared, settings.partition, SPEC.r)

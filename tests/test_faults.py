@@ -122,9 +122,11 @@ def test_bad_param_in_an_experiment_fails_and_keeps_the_outputs(repo):
     "key, value, named",
     [
         ("algorithm", "foo", "algorithm = 'foo'"),
-        ("train.rounds", 0, "train.rounds = 0"),
+        ("sweep_budget.rounds", 0, "sweep_budget.rounds = 0"),
+        ("study_budget.seeds", [], "study_budget.seeds = []"),
+        ("partition.n_robots", 1000, "partition.n_robots = 1000"),
         ("compute.workers", 0, "compute.workers = 0"),
-        ("prepare.size_px", 30, "prepare.size_px = 30"),
+        ("sweep_budget.size_px", 30, "sweep_budget.size_px = 30"),
         ("data.cornell_dir", "/nonexistent", "data.cornell_dir = '/nonexistent'"),
     ],
 )

@@ -6,7 +6,17 @@ import math
 import numpy as np
 import pytest
 
-from fogl.reporting.intervals import Above, Below, Interval, Within, mean_ci
+from fogl.reporting.intervals import (
+    Above,
+    Below,
+    Interval,
+    Sample,
+    Within,
+    decide,
+    mean_ci,
+    min_effect,
+    two_sided,
+)
 
 
 def test_known_answers():
@@ -54,3 +64,30 @@ def test_within_is_an_equivalence_claim():
     assert rule.verdict(Interval(-5.0, 1.0, 3)) == "contradicted"
     assert rule.holds_at(-2.0) and not rule.holds_at(2.1)
     assert rule.verdict(Interval(0.0, 0.0, 3)) == "no spread measured"
+
+
+def test_the_detectable_effect_is_found_with_about_80_percent_power():
+    """At the effect it names, the two-sided 95% t-test decides "above 0" in about 80 % of
+    simulated draws (the t-quantile shift approximates the noncentral t); at the 50 % point
+    min_effect names, in about half."""
+    from fogl.reporting.intervals import detectable_effect, detectable_margin
+
+    rng = np.random.default_rng(7)
+    for n in (5, 8):
+        sd = 2.0
+        d = detectable_effect(sd, n)
+        x = rng.normal(d, sd, (20000, n))
+        s = Sample.of(x)
+        p_holds, p_contra = Above(0.0).p_values(s)
+        power = np.mean(decide(two_sided(p_holds, p_contra), p_holds, p_contra) == 1)
+        assert 0.76 < power < 0.84, (n, power)
+        half = float(min_effect(Sample.of(rng.normal(0, sd, n))))  # its own draw's spread
+        assert half < d
+        # equivalence at the margin named: TOST holds in about 80 % of draws of a true 0
+        m = detectable_margin(sd, n)
+        x = rng.normal(0.0, sd, (20000, n))
+        s = Sample.of(x)
+        p_holds, p_contra = Within(m).p_values(s)
+        eq = np.mean(decide(two_sided(p_holds, p_contra), p_holds, p_contra) == 1)
+        assert 0.76 < eq < 0.84, (n, eq)
+    assert math.isnan(detectable_effect(2.0, 1)) and math.isnan(detectable_margin(0.0, 5))

@@ -65,11 +65,14 @@ def test_tiny_pipeline_end_to_end(tiny_pipeline_repo, tmp_path):
     assert "Running stage 'cells@" not in out and "Running stage 'tables'" not in out
     shown = json.loads(run(["dvc", "exp", "show", "--json"], repo).stdout)
     assert "0.75" in json.dumps(shown)
+    alone = json.loads((repo / "reports" / "metrics.json").read_text())["per_seed"][0]
 
-    # the focus experiment over two seeds: the gain's interval, paired by seed
-    run(["dvc", "exp", "run", "ensemble", "-S", "seeds=[0,1]"], repo, timeout=900)
+    # the focus experiment over two seeds (side by side, two workers): the gain's interval,
+    # paired by seed; seed 0 comes out as it did alone, in this process
+    run(["dvc", "exp", "run", "ensemble", "-S", "study_budget.seeds=[0,1]"], repo, timeout=900)
     metrics = json.loads((repo / "reports" / "metrics.json").read_text())
     assert metrics["seeds"] == [0, 1] and [m["seed"] for m in metrics["per_seed"]] == [0, 1]
+    assert metrics["per_seed"][0] == alone
     for key in ("fogl_accuracy", "base_accuracy", "gain"):
         assert set(metrics[key]) == {"mean", "ci95"} and metrics[key]["ci95"] >= 0.0
     gains = [m["fogl_accuracy"] - m["base_accuracy"] for m in metrics["per_seed"]]

@@ -18,9 +18,7 @@ from .tiny import tiny_prepared, tiny_settings
 def world():
     prepared = tiny_prepared()
     # two rounds of 4 robots, with dropout (its masks are part of the training stream)
-    settings = tiny_settings(
-        **{"train.rounds": 2, "fogl.step1_max_rounds": 1, "model.dropout": 0.1}
-    )
+    settings = tiny_settings(**{"sweep_budget.rounds": 2, "model.dropout": 0.1})
     return settings, Datasets(prepared)
 
 

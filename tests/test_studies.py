@@ -17,18 +17,24 @@ from fogl.studies.common import StudyContext, run_tasks
 
 from .tiny import DEFAULTS, PARAMS, TINY, tiny_prepared
 
-SMALL = {**TINY, "train.rounds": 2, "train.local_epochs": 1, "fogl.step1_max_rounds": 1}
+SMALL = {**TINY, "sweep_budget.rounds": 2, "sweep_budget.local_epochs": 1}
 
 
-def _context(tmp_path=None, **overrides) -> StudyContext:
+def _context(tmp_path=None, judged=False, **overrides) -> StudyContext:
     params = Params.load(PARAMS).with_overrides({**SMALL, **overrides})
     prepared = tiny_prepared()
     if tmp_path is None:
-        return StudyContext(params, Datasets(prepared))
+        return StudyContext(params, Datasets(prepared), "sweep", judged=judged)
     data_dir = tmp_path / "data"
     data_dir.mkdir()
     (data_dir / "x").write_text("the bytes the cache key is digested from")
-    return StudyContext(params, Datasets(prepared), (str(data_dir),), tmp_path / "cache")
+    return StudyContext(
+        params,
+        Datasets(prepared),
+        "sweep",
+        data_dirs=(str(data_dir),),
+        cache_root=tmp_path / "cache",
+    )
 
 
 # ---------------------------------------------------------------- what the studies share
@@ -49,7 +55,7 @@ def test_a_cell_is_run_once_and_then_kept(tmp_path):
 
 def test_tasks_run_in_this_process_for_a_context():
     context = _context()
-    tasks = [("FedAvg IID", 2, 0), ("Oracle", 2, 0)]
+    tasks = [("FedAvg IID", 2, 0), ("FedAvg r=1.0", 2, 0)]
     results, minutes = run_tasks(convergence.run_task, tasks, context, 2, "test")
     assert set(results) == set(tasks)
     assert all(0.0 <= r["accuracy"] <= 100.0 and r["history"] for r in results.values())
@@ -61,16 +67,19 @@ def test_tasks_run_in_this_process_for_a_context():
 def test_a_longer_budget_stretches_the_same_schedule():
     for rounds in (DEFAULTS.rounds, 2 * DEFAULTS.rounds, 4 * DEFAULTS.rounds):
         o = convergence.budget_overrides(DEFAULTS, rounds)
-        assert o["train.rounds"] == rounds and o["fogl.step1_max_rounds"] < rounds
+        assert o["sweep_budget.rounds"] == rounds
+        s = Settings.from_params(Params.load(PARAMS).with_overrides(o), "sweep")
+        assert s.fogl.step1_max_rounds < rounds  # the cap follows its rule
         # the whole schedule decays as much as the default one
-        assert o["train.lr_decay"] ** rounds == pytest.approx(
+        assert o["sweep_budget.lr_decay"] ** rounds == pytest.approx(
             DEFAULTS.train.lr_decay**DEFAULTS.rounds, rel=1e-12
         )
     # the default budget is the default settings exactly (so its cells are the calibration's)
     o = convergence.budget_overrides(DEFAULTS, DEFAULTS.rounds)
-    assert o["train.lr_decay"] == DEFAULTS.train.lr_decay
-    assert o["fogl.step1_max_rounds"] == DEFAULTS.fogl.step1_max_rounds
-    assert convergence.budgets(DEFAULTS) == [DEFAULTS.rounds * k for k in (1, 2, 4)]
+    assert o["sweep_budget.lr_decay"] == DEFAULTS.train.lr_decay
+    s = Settings.from_params(Params.load(PARAMS).with_overrides(o), "sweep")
+    assert s == DEFAULTS
+    assert convergence.budgets(DEFAULTS) == [DEFAULTS.rounds * k for k in (1, 2)]
 
 
 def _fake(accuracy: float, rounds: int) -> dict:
@@ -79,8 +88,8 @@ def _fake(accuracy: float, rounds: int) -> dict:
 
 
 def test_convergence_gains_and_gaps_are_paired_by_seed(tmp_path):
-    seeds, rounds = (0, 1, 2), [6, 12, 24]
-    base = {"Oracle": 80.0, "FedAvg IID": 70.0, "FedAvg r=1.0": 40.0}
+    seeds, rounds = (0, 1, 2), [6, 12]
+    base = {"FedAvg IID": 70.0, "FedAvg r=1.0": 40.0}
     results = {}
     for name, acc in base.items():
         for r in rounds:
@@ -88,17 +97,17 @@ def test_convergence_gains_and_gaps_are_paired_by_seed(tmp_path):
                 # each seed its own offset: paired differences cancel it
                 results[(name, r, s)] = _fake(acc + 10.0 * s + (r // 6), r)
     tasks = convergence.study_tasks(seeds, rounds)
-    assert set(tasks) == set(results) and tasks[0][1] == 24  # the longest first
+    assert set(tasks) == set(results) and tasks[0][1] == 12  # the longest first
     summary = convergence.summarize(results, seeds, rounds)
     gain = summary["cells"]["FedAvg IID"]["gain_over_default"]
-    assert gain["12"]["mean"] == pytest.approx(1.0) and gain["24"]["mean"] == pytest.approx(3.0)
+    assert gain["12"]["mean"] == pytest.approx(1.0)
     assert gain["12"]["half_width"] == pytest.approx(0.0, abs=1e-9)  # paired: no spread
     gaps = summary["gaps"]["FedAvg IID minus FedAvg r=1.0"]
     assert gaps["6"]["mean"] == pytest.approx(30.0)
     md, js, fig = tmp_path / "c.md", tmp_path / "c.json", tmp_path / "figures" / "c.png"
     text = convergence.report(results, seeds, rounds, DEFAULTS, 1.0, "m", md, js, fig, 5)
     assert "`dvc repro studies/dvc.yaml:convergence`" in text and "generator seed 5" in text
-    assert "R = 12 minus R = 6" in text and "R = 24 minus R = 6" in text
+    assert "R = 12 minus R = 6" in text
     assert fig.is_file() and json.loads(js.read_text())["budgets"] == rounds
 
 
@@ -117,15 +126,15 @@ def test_the_backbone_study_runs_table_vis_oracle_cell():
 
 
 def test_the_regressors_budgets_and_their_overrides():
-    rounds, epochs = DEFAULTS.regressor_rounds, DEFAULTS.regressor_train.epochs
+    rounds, epochs = DEFAULTS.rounds, DEFAULTS.regressor_train.epochs
     budgets = backbone_budget.budgets(DEFAULTS)
     assert (rounds, epochs) in budgets and (rounds, 3 * epochs) in budgets
     assert len(budgets) == len(set(budgets))
     for k in budgets:
         o = backbone_budget.budget_overrides(DEFAULTS, k)
-        assert o["regressors.step1_max_rounds"] < o["regressors.rounds"] == k[0]
-        s = Settings.from_params(Params.load(PARAMS).with_overrides(o))  # a valid budget
-        assert (s.regressor_rounds, s.regressor_train.epochs) == k
+        assert o["sweep_budget.rounds"] == k[0]
+        s = Settings.from_params(Params.load(PARAMS).with_overrides(o), "sweep")  # a valid one
+        assert (s.rounds, s.regressor_train.epochs) == k
     tasks = backbone_budget.study_tasks((0, 1), budgets)
     assert tasks[0][0] == "resnet50" and tasks[0][1] == max(budgets, key=lambda b: b[0] * b[1])
 
@@ -155,7 +164,7 @@ def test_the_regressors_oracle_target_reads_with_its_interval(tmp_path):
     md, js = tmp_path / "b.md", tmp_path / "b.json"
     text = backbone_budget.report(results, seeds, budgets, DEFAULTS, 1.0, "m", md, js, 5)
     assert "`dvc repro studies/dvc.yaml:backbone_budget`" in text
-    assert f"resnet50 | {DEFAULTS.regressor_rounds} x" in text and "(default)" in text
+    assert f"resnet50 | {DEFAULTS.rounds} x" in text and "(default)" in text
 
 
 # ---------------------------------------------------------------- FOGL's mechanism
@@ -174,10 +183,8 @@ def test_the_mechanism_runs_every_column_at_the_default_views():
 
 
 def test_a_judged_run_reports_clusters_ari_and_eliminations():
-    context = _context()
-    base = fogl_method.CrossEvaluation
+    context = _context(judged=True)
     out = fogl_mechanism.run_task(context, ("fedavg", 1.0, 2, 0))
-    assert fogl_method.CrossEvaluation is base  # the judge is gone after the run
     assert out["step1_rounds"] == 1 and out["clusters"] == len(out["cluster_sizes"]) >= 1
     assert out["eliminated"] == len(out["eliminated_robots"])
     # each of the 4 robots in a cluster or eliminated (all in one if every one was eliminated)
@@ -189,10 +196,34 @@ def test_a_judged_run_reports_clusters_ari_and_eliminations():
 def test_every_elimination_is_judged_on_the_test_set(monkeypatch):
     # robot 0's model replaced by robot 1's in every Step-1 round
     monkeypatch.setattr(fogl_method, "eliminate", lambda m, beta: {0: 1})
-    out = fogl_mechanism.run_task(_context(), ("fedavg", 0.0, 1, 0))
+    out = fogl_mechanism.run_task(_context(judged=True), ("fedavg", 0.0, 1, 0))
     assert out["eliminated_per_round"] == [1] * out["step1_rounds"]
     assert len(out["replacement_gain"]) == out["step1_rounds"]
     assert all(-100.0 <= g <= 100.0 for g in out["replacement_gain"])
+
+
+def test_judging_changes_no_result_and_a_mechanism_needs_judged_cells(monkeypatch):
+    spec = CellSpec("fedavg", 1.0, variant="fogl", seed=0)
+    plain, judged = _context(), _context(judged=True)
+    a, b = plain.cell(spec), judged.cell(spec)
+    assert a.accuracy == b.accuracy and a.history == b.history
+    assert all(not s["replacement_gain"] for s in a.fogl["step1"])
+    with pytest.raises(ValueError, match="judged"):
+        fogl_mechanism.run_task(plain, ("fedavg", 1.0, 4, 0))
+    # the replacement gain: the replacement's test accuracy minus the eliminated robot's
+    from fogl.experiments import build_run
+    from fogl.federated.evaluation import accuracy
+    from fogl.federated.messages import LocalUpdate
+
+    run = build_run(spec, judged.settings(), judged.data)
+    hook = fogl_method.CrossEvaluation(run.fogl_config, run.env)
+    # two different models: the start model and one local round of robot 0 from it
+    trained = run.env.robots[0].train(run.env.model, run.start, 0).state
+    states = [run.start, trained, run.start]
+    updates = [LocalUpdate(r.id, st, 1, 1, 1.0, 0.0) for r, st in zip(run.env.robots, states)]
+    acc = [accuracy(run.env.model, st, run.env.test) for st in states]
+    gains = hook.replacement_gains(updates, {0: 1, 2: -1, 1: 0})
+    assert gains == pytest.approx([acc[1] - acc[0], acc[0] - acc[1]], abs=1e-3)
 
 
 def _mechanism_run(clusters: int, eliminated: int) -> dict:

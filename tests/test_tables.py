@@ -194,3 +194,35 @@ def test_a_zero_accuracy_is_a_value_not_a_gap():
     assert light(zeros) == 0.0
     row = next(c for c in check_claims(load_paper(), {0: zeros}) if c["id"] == "III.light_close")
     assert row["n_seeds"] == 1 and row["left_out"] == {} and row["ours_mean"] == 0.0
+
+
+def test_a_seed_without_an_accuracy_is_counted_not_dropped():
+    """A NaN seed is left out of the mean, and the entry says how many seeds it is over."""
+    from fogl.reporting.tables import MISSING_NOTE
+
+    table = next(t for t in TABLES if t.number == 2)
+    spec = cell_for(table, "FedAvg", table.columns[0])
+    values = table_values(table, {spec.label: [50.0, float("nan"), 54.0]})
+    entry = values[table.rows.index("FedAvg")][0]
+    assert (entry.n, entry.seeds, entry.missing, entry.mean) == (2, 3, 1, 52.0)
+    assert entry.text().endswith("(n = 2 of 3)")
+    md = render_markdown(table, values)
+    assert "(n = 2 of 3)" in md and MISSING_NOTE in md
+    rows = {(r[0], r[1]): r for r in render_csv_rows(table, values)[1:]}
+    assert rows[("FedAvg", table.columns[0].name)][4] == "2"  # n_seeds counts what was used
+    full = table_values(table, {spec.label: [50.0, 52.0, 54.0]})
+    assert not full[table.rows.index("FedAvg")][0].missing
+    assert MISSING_NOTE not in render_markdown(table, full)
+
+
+def test_the_caption_states_the_budget_and_its_seeds():
+    from fogl.config import Budget
+
+    table = next(t for t in TABLES if t.number == 2)
+    one = Budget("sweep", (0,), 24, 6, 2, 1.0, 6)
+    md = render_markdown(table, table_values(table, {}), budget=one)
+    assert "At the sweep budget: 6 rounds x 2 local epochs at 24 px" in md
+    assert "seeds [0]" in md and "One seed: every entry is a single run" in md
+    three = Budget("sweep", (0, 1, 2), 24, 6, 2, 0.75, 6)
+    md = render_markdown(table, table_values(table, {}), budget=three)
+    assert "learning rate x0.75 a round, seeds [0, 1, 2]" in md and "One seed" not in md

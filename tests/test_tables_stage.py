@@ -48,7 +48,15 @@ def _record(spec, accuracy: float) -> dict:
 
 
 def _write(tmp_path: Path, accuracy, drop: tuple | None = None) -> None:
-    (tmp_path / "params.yaml").write_text(f"seeds: {list(SEEDS)}\n")
+    budget = {
+        "seeds": list(SEEDS),
+        "size_px": 32,
+        "rounds": 6,
+        "local_epochs": 2,
+        "lr_decay": 1.0,
+        "evaluate_every": 6,
+    }
+    (tmp_path / "params.yaml").write_text(json.dumps({"sweep_budget": budget}))
     for group, specs in sweep_groups(SEEDS).items():
         out = tmp_path / "results" / "cells" / group
         out.mkdir(parents=True)

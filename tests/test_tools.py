@@ -105,10 +105,11 @@ def test_the_paper_profile_validates_and_becomes_one_dvc_exp_run(tmp_path):
     cmd = profile_command(ROOT / "profiles" / "paper.yaml", ROOT / "params.yaml", ["--queue"])
     assert cmd[:5] == ["dvc", "exp", "run", "-n", "profile-paper"] and cmd[-1] == "--queue"
     sets = dict(a.split("=", 1) for a in cmd[6:-1:2])
-    assert sets["train.rounds"] == "50" and sets["train.lr_decay"] == "0.966"
+    # both budgets at the paper's 50 x 5 at 224 px
+    for budget in ("study_budget", "sweep_budget"):
+        assert sets[f"{budget}.rounds"] == "50" and sets[f"{budget}.local_epochs"] == "5"
+        assert sets[f"{budget}.size_px"] == "224"
     assert sets["generate.jacquard_size_px"] == "1024" and sets["model.dropout"] == "0.1"
-    # the schedule stays sensible over 50 rounds: the default's total decay, not 0.75^50
-    assert 0.966**50 == pytest.approx(0.75**6, rel=0.01)
 
 
 def test_a_profile_key_params_yaml_lacks_or_a_bad_value_is_named(tmp_path):
@@ -120,8 +121,8 @@ def test_a_profile_key_params_yaml_lacks_or_a_bad_value_is_named(tmp_path):
     with pytest.raises(ConfigError, match="train.roundz is not a key"):
         profile_command(typo, ROOT / "params.yaml", [])
     bad = tmp_path / "bad.yaml"
-    bad.write_text("train:\n  rounds: 0\n")
-    with pytest.raises(ConfigError, match=r"bad.yaml: train.rounds = 0 must be >= 1"):
+    bad.write_text("study_budget:\n  rounds: 0\n")
+    with pytest.raises(ConfigError, match=r"bad.yaml: study_budget.rounds = 0 must be >= 2"):
         profile_command(bad, ROOT / "params.yaml", [])
 
 

@@ -38,11 +38,19 @@ def test_the_repositorys_params_are_valid(tmp_path):
     [
         ("r", 1.5, "r"),
         ("algorithm", "foo", "foo"),
-        ("train.rounds", 0, "train.rounds"),
+        ("sweep_budget.rounds", 0, "sweep_budget.rounds = 0"),
+        ("study_budget.rounds", 1, "study_budget.rounds = 1"),
+        ("sweep_budget.seeds", [], r"sweep_budget.seeds = \[\]"),
+        ("study_budget.seeds", [1, 1], r"study_budget.seeds = \[1, 1\]"),
+        ("study_budget.local_epochs", 0, "study_budget.local_epochs"),
+        ("sweep_budget.lr_decay", 2.0, "sweep_budget.lr_decay"),
+        ("study_budget.evaluate_every", 0, "study_budget.evaluate_every"),
         ("compute.workers", 0, "compute.workers"),
         ("generate.cornell_views_per_object", 0, "generate.cornell_views_per_object"),
-        ("prepare.size_px", 30, "size"),
-        ("fogl.step1_max_rounds", 6, "step1_max_rounds"),
+        ("sweep_budget.size_px", 30, "sweep_budget.size_px = 30"),
+        ("study_budget.size_px", 30, "study_budget.size_px = 30"),
+        ("fogl.step1_max_share", 1.0, "fogl.step1_max_share"),
+        ("partition.n_robots", 1000, "partition.n_robots = 1000"),
         ("tracking.mlflow", "yes", "tracking.mlflow"),
         ("tracking.uri", 5000, "tracking.uri"),
         ("compute.backend", "slurm", "compute.backend"),
@@ -54,6 +62,8 @@ def test_the_repositorys_params_are_valid(tmp_path):
         ("compute.ray_address", "head:0", "compute.ray_address"),
         ("calibration.generate_seed", -1, "calibration.generate_seed"),
         ("calibration.object_folds", 1, "calibration.object_folds"),
+        ("calibration.seeds", [], r"calibration.seeds = \[\]"),
+        ("calibration.short_rounds", 0, "calibration.short_rounds"),
     ],
 )
 def test_bad_values_name_their_key(tmp_path, key, value, message):
@@ -77,7 +87,8 @@ def test_missing_data_folder_names_its_param(tmp_path):
 def test_bandwidth_is_a_number_or_estimate(tmp_path, value):
     from fogl.experiments.settings import Settings
 
-    bandwidth = Settings.from_params(_params(tmp_path, **{"fogl.bandwidth": value})).fogl.bandwidth
+    p = _params(tmp_path, **{"fogl.bandwidth": value})
+    bandwidth = Settings.from_params(p, "study").fogl.bandwidth
     assert bandwidth == (None if value in ("estimate", None) else value)
 
 

@@ -46,9 +46,9 @@ def prepared_images(task: int) -> tuple[int, tuple]:
 
 def test_a_study_runs_on_workers_holding_the_repositorys_data(tmp_path):
     p = tiny_prepared()
-    out = tmp_path / "data" / "prepared" / "cornell"
+    out = tmp_path / "data" / "prepared" / "study" / "cornell"
     write_prepared(out, list(p.rgb), list(p.depth), list(p.rectangles), p.index, p.meta)
-    results, minutes = run_study(prepared_images, [0, 1, 2], 2, "study", tmp_path)
+    results, minutes = run_study(prepared_images, [0, 1, 2], 2, "study", tmp_path, "study")
     # no Jacquard set prepared: the workers hold the Cornell images alone
     expected = (str(tmp_path / "params.yaml"), len(p.rgb), True)
     assert results == {k: expected for k in range(3)} and minutes >= 0

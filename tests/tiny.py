@@ -17,12 +17,12 @@ from fogl.method.fogl import FoglConfig
 from fogl.models import ModelConfig
 
 PARAMS = Path(__file__).resolve().parents[1] / "params.yaml"
-DEFAULTS = Settings.load(PARAMS)
+DEFAULTS = Settings.load(PARAMS, budget="sweep")
 SIZE = 16
 CATEGORIES = list(ROBOT_CATEGORIES[:4]) + ["home_others"]
 # the tiny world: 16 px, 4 robots, narrow models, gentle augmentation, a constant learning rate
 TINY = {
-    "prepare.size_px": SIZE,
+    "sweep_budget.size_px": SIZE,
     "model.channel_size": 4,
     "model.resnet50_input_px": SIZE,
     "model.alexnet_hidden": 64,
@@ -31,7 +31,7 @@ TINY = {
     "partition.val_fraction": 0.2,
     "train.batch_size": 4,
     "train.lr": 0.01,
-    "train.lr_decay": 1.0,
+    "sweep_budget.lr_decay": 1.0,
     "train.weight_decay": 0.0,
     "train.augment.rotation_deg": 30,
     "train.augment.zoom_min": 0.95,
@@ -76,7 +76,7 @@ def tiny_prepared(per_category: int = 8, seed: int = 0) -> PreparedDataset:
 def tiny_settings(**overrides) -> Settings:
     """The repository's params.yaml (the one source of defaults) shrunk to the tiny world, with
     ``overrides`` (dotted key -> value) on top."""
-    return Settings.load(PARAMS, {**TINY, **overrides})
+    return Settings.load(PARAMS, {**TINY, **overrides}, budget="sweep")
 
 
 def tiny_env(
@@ -97,7 +97,7 @@ def tiny_env(
         **{
             "train.optimizer": optimizer,
             "train.momentum": momentum,
-            "train.local_epochs": epochs,
+            "sweep_budget.local_epochs": epochs,
             "train.precision": precision,
             "regressors.local_epochs": epochs,
             "distill.steps": distill_steps,

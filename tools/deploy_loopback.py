@@ -29,6 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from fogl.config import Params  # noqa: E402
+from fogl.data.prepared import PreparedRoot  # noqa: E402
 from fogl.deploy.folders import split_for_deployment  # noqa: E402
 from fogl.deploy.loopback import Loopback  # noqa: E402
 from fogl.experiments import CellSpec, Datasets, build_run  # noqa: E402
@@ -58,21 +59,20 @@ def main() -> None:
     ap.add_argument("--variant", default="fogl")
     ap.add_argument("--r", type=float, default=1.0)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--rounds", type=int, help="train.rounds (default: params.yaml's)")
+    ap.add_argument("--rounds", type=int, help="sweep_budget.rounds (default: params.yaml's)")
     ap.add_argument("--robots", type=int, help="partition.n_robots (default: params.yaml's)")
     ap.add_argument("--timeout", type=float, default=3600.0)
     args = ap.parse_args()
     overrides = {"compute.torch_threads": 1}
     if args.rounds:
-        overrides |= {"train.rounds": args.rounds, "fogl.step1_max_rounds": args.rounds - 1}
+        overrides |= {"sweep_budget.rounds": args.rounds}
     if args.robots:
         overrides |= {"partition.n_robots": args.robots}
     params = Params.load(ROOT / "params.yaml").with_overrides(overrides)
-    settings = Settings.from_params(params)
+    settings = Settings.from_params(params, "sweep")
     spec = CellSpec(args.method, args.r, args.variant, seed=args.seed)
-    data = Datasets.load(
-        ROOT / "data/prepared/cornell", None, ROOT / "data/prepared/cornell-heldout"
-    )
+    prepared = PreparedRoot(ROOT / PreparedRoot.of_budget("sweep").path)
+    data = Datasets.load(prepared.cornell, None, prepared.heldout)
     run = build_run(spec, settings, data)
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)

@@ -33,7 +33,7 @@ ROWS = {"feddistill": "FedDistill", "feddf": "FedDfusion"}
 
 def _task(task: tuple) -> tuple[tuple, dict]:
     method, r, mode, seed = task
-    settings = Settings.load(STUDY["params"], {"distill.batchnorm": mode})
+    settings = Settings.load(STUDY["params"], {"distill.batchnorm": mode}, budget="sweep")
     run = build_run(CellSpec(method, r, scenario="jacquard", seed=seed), settings, STUDY["data"])
     res = run.execute()
     return task, {
@@ -45,7 +45,7 @@ def _task(task: tuple) -> tuple[tuple, dict]:
 
 
 def main() -> None:
-    base = Settings.load(ROOT / "params.yaml")
+    base = Settings.load(ROOT / "params.yaml", budget="sweep")
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--methods", nargs="+", default=list(ROWS), choices=list(ROWS))
     ap.add_argument("--r", type=float, nargs="+", default=[r for r, _ in RATIOS])
@@ -53,7 +53,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
     tasks = [(m, r, b, s) for m in args.methods for r in args.r for b in MODES for s in args.seeds]
-    results, minutes = run_study(_task, tasks, args.workers, "kd batchnorm", ROOT)
+    results, minutes = run_study(_task, tasks, args.workers, "kd batchnorm", ROOT, "sweep")
     command = (
         f"python tools/kd_batchnorm.py --methods {' '.join(args.methods)} --r "
         f"{' '.join(f'{r:g}' for r in args.r)} --seeds {' '.join(map(str, args.seeds))}"

@@ -5,8 +5,8 @@ written to reports/transfer.md and reports/figures/transfer_matrix.png.
     python tools/transfer_check.py
 
 Each r = 1.0 robot (one category) trains alone from the seeded start with the cells' schedule
-(train.rounds rounds of train.local_epochs epochs, the learning rate decayed every round, as the
-local Ensemble's robots), and is scored on every category's test images
+(study_budget.rounds rounds of study_budget.local_epochs epochs, the learning rate decayed every
+round, as the local Ensemble's robots), and is scored on every category's test images
 (fogl.experiments.transfer.transfer_matrix). The test split holds views of the very instances the
 robots trained on; the calibration study (studies/dvc.yaml) scores unseen objects instead.
 """
@@ -38,8 +38,10 @@ def summary(matrix: np.ndarray) -> tuple[float, float]:
 def main() -> None:
     from tqdm import tqdm
 
-    data = Datasets.load(ROOT / "data/prepared/cornell")
-    run = build_run(CellSpec("fedavg", 1.0), Settings.load(ROOT / "params.yaml"), data)
+    data = Datasets.load(ROOT / "data/prepared/study/cornell")
+    run = build_run(
+        CellSpec("fedavg", 1.0), Settings.load(ROOT / "params.yaml", budget="study"), data
+    )
     settings, env = run.settings, run.env
     categories = [data.cornell.index[int(row)]["category"] for row in env.test.rows]
     epochs = settings.rounds * settings.train.epochs
@@ -54,7 +56,8 @@ def main() -> None:
         "# Cross-category transfer of the synthetic benchmark",
         "",
         f"Command: `python tools/transfer_check.py` (default params: {epochs} epochs = "
-        f"train.rounds x train.local_epochs, the learning rate x {settings.train.lr_decay:g} "
+        "study_budget.rounds x study_budget.local_epochs, the learning rate x "
+        f"{settings.train.lr_decay:g} "
         f"every round, train.precision = {settings.train.precision}). "
         "Row: the model of the robot holding only that category at r = 1.0; column: that "
         f"category's test images ({min(per_test)}-{max(per_test)} each). Grasp accuracy (%).",

@@ -31,6 +31,40 @@ from ..grasp import crop_resize_matrix, transform_rectangles
 from ..io import read_json, write_json
 
 INDEX_COLUMNS = ("row", "image_id", "object_name", "category", "large_category")
+PREPARED = Path("data/prepared")  # the prepare stage's output: one root per budget
+CALIBRATION_PREPARED = Path("data/calibration/prepared")  # the calibration draw's, the same way
+
+
+@dataclass(frozen=True)
+class PreparedRoot:
+    """A folder of the prepared sets at one working size: ``cornell/`` (the robots, test split
+    and server ``others``), ``cornell-heldout/`` (held-out views scored with the test split) and
+    ``jacquard/`` (the Jacquard-layout server set)."""
+
+    path: Path
+
+    @classmethod
+    def of_budget(cls, budget: str, base: Path = PREPARED) -> PreparedRoot:
+        """The root at a budget's size: ``data/prepared/<study|sweep>/`` (the prepare stage's),
+        or under ``base`` (:data:`CALIBRATION_PREPARED`: the calibration draw's)."""
+        return cls(Path(base) / budget)
+
+    @property
+    def cornell(self) -> Path:
+        return self.path / "cornell"
+
+    @property
+    def heldout(self) -> Path:
+        return self.path / "cornell-heldout"
+
+    @property
+    def jacquard(self) -> Path:
+        return self.path / "jacquard"
+
+    @property
+    def folders(self) -> tuple[Path, Path, Path]:
+        """(cornell, jacquard, held-out): what a run loads, in Datasets.load's order."""
+        return self.cornell, self.jacquard, self.heldout
 
 
 def crop_window(

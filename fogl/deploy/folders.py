@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..data.prepared import PreparedDataset, load_prepared, write_prepared
+from ..data.prepared import PreparedDataset, PreparedRoot, load_prepared, write_prepared
 from ..errors import DataError
 from ..federated.data import GraspData
 from ..federated.robot import Robot
@@ -119,19 +119,21 @@ def main() -> None:
     from ..experiments.run import partition_for
     from ..experiments.settings import Settings
 
-    ap = argparse.ArgumentParser(description="Data folders for a deployment, from data/prepared")
+    ap = argparse.ArgumentParser(
+        description="Data folders for a deployment, from data/prepared/sweep (the tables' budget)"
+    )
     ap.add_argument("out", type=Path)
     ap.add_argument("--r", type=float, default=1.0, help="the partition's non-IID ratio")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--scenario", default="none", choices=("none", "cornell", "jacquard"))
     ap.add_argument("--params", default="params.yaml")
     args = ap.parse_args()
-    settings = Settings.from_params(Params.load(args.params)).with_seed(args.seed)
-    prepared = Path("data/prepared")
-    cornell = load_prepared(prepared / "cornell")
-    heldout_dir = prepared / "cornell-heldout"
-    heldout = load_prepared(heldout_dir) if (heldout_dir / "rgb.npy").exists() else None
-    server_set = load_prepared(prepared / "jacquard") if args.scenario == "jacquard" else None
+    settings = Settings.from_params(Params.load(args.params), "sweep").with_seed(args.seed)
+    prepared = PreparedRoot.of_budget("sweep")
+    cornell = load_prepared(prepared.cornell)
+    has_heldout = (prepared.heldout / "rgb.npy").exists()
+    heldout = load_prepared(prepared.heldout) if has_heldout else None
+    server_set = load_prepared(prepared.jacquard) if args.scenario == "jacquard" else None
     partition = partition_for(cornell, settings.partition, args.r)
     if args.scenario == "none":
         partition = {**partition, "auxiliary": []}

@@ -174,7 +174,8 @@ def main(grid: Grid, context: Context) -> None:
     if spec.method in ("oracle", "ensemble"):
         raise ValueError(f"method {spec.method!r} pools the robots' data: simulation only")
     params = Params.load(str(cfg["params"]))
-    settings = Settings.from_params(params).with_seed(spec.seed).for_backbone(spec.backbone)
+    settings = Settings.from_params(params, "sweep").with_seed(spec.seed)
+    settings = settings.for_backbone(spec.backbone)
     run = codec.run_config(settings)
     fleet = FlowerFleet(grid, run, float(cfg["round-timeout"]), settings.device)
     robots = fleet.wait_for(int(cfg["robots"]), float(cfg["join-timeout"]))

@@ -9,7 +9,7 @@ generator cuts each into several same-name instances (:func:`fogl.data.synthetic
 so holding out an instance would still train on a copy of the object.
 
 Every split trains one model centrally from the seed's start model with the Oracle's schedule
-(:func:`fogl.federated.baselines.train_oracle`: ``train.rounds`` rounds, the learning rate
+(:func:`fogl.federated.baselines.train_oracle`: the budget's rounds, the learning rate
 decayed every round, one optimiser throughout) and scores it once at the end. Its number of
 optimiser steps can be held to another split's (:func:`train_central`): the held-out-object and
 leave-one-category-out splits train on fewer images than image-wise, and at a fixed number of
@@ -150,7 +150,7 @@ def epoch_steps(n: int, batch_size: int) -> int:
 
 
 def round_steps(n: int, cfg: TrainConfig) -> int:
-    """Optimiser steps of one Oracle round over ``n`` images: ``train.local_epochs`` epochs."""
+    """Optimiser steps of one Oracle round over ``n`` images: the budget's local epochs."""
     return cfg.epochs * epoch_steps(n, cfg.batch_size)
 
 
@@ -206,7 +206,7 @@ def central_run(
 ) -> CentralResult:
     """One model trained centrally on ``split``'s training images from the start model of
     ``seed`` with the Oracle's schedule, ``steps_per_round`` optimiser steps a round (default:
-    the Oracle's, ``train.local_epochs`` epochs), scored on its test images."""
+    the Oracle's, the budget's local epochs), scored on its test images."""
     settings = settings.with_seed(seed)
     partition = {
         "robots": [

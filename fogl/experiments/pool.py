@@ -18,6 +18,7 @@ from tqdm import tqdm
 
 from ..cli import die_with_parent
 from ..compute import own_gpu
+from ..data.prepared import PreparedRoot
 from .cache import CellCache
 from .run import Datasets, run_cell
 from .settings import Settings
@@ -26,19 +27,22 @@ from .spec import CellResult, CellSpec, state_megabytes
 
 @dataclass(frozen=True)
 class PoolJob:
-    """What every worker needs: the params (with overrides), the prepared data, where to save
-    the final models and the size cap on them."""
+    """What every worker needs: the params (with overrides) and the budget, the prepared data,
+    where to save the final models and the size cap on them."""
 
     params_path: str
+    budget: str  # study | sweep
     cornell_dir: str
     jacquard_dir: str | None = None
     overrides: tuple = ()  # (dotted key, value) pairs applied to the params
     models_dir: str | None = None
     max_model_mb: float = 0.0
     heldout_dir: str | None = None  # the held-out views scored with the test split
+    judged: bool = False  # FOGL's eliminations judged on the test set (Settings.judged)
 
     def settings(self) -> Settings:
-        return Settings.load(self.params_path, dict(self.overrides))
+        settings = Settings.load(self.params_path, dict(self.overrides), budget=self.budget)
+        return settings.judged() if self.judged else settings
 
 
 _WORKER: dict = {}
@@ -156,11 +160,13 @@ def study_worker(params_path: str, prepared_dir: str) -> None:
     STUDY["data"] = Datasets.load(root / "cornell", root / "jacquard", root / "cornell-heldout")
 
 
-def run_study(fn, tasks: Sequence, workers: int, desc: str, repo: Path) -> tuple[dict, float]:
-    """:func:`study_results` on workers holding ``repo``'s params and prepared data
-    (:func:`study_worker`), and the minutes it took."""
+def run_study(
+    fn, tasks: Sequence, workers: int, desc: str, repo: Path, budget: str
+) -> tuple[dict, float]:
+    """:func:`study_results` on workers holding ``repo``'s params and its data prepared at
+    ``budget`` (:func:`study_worker`), and the minutes it took."""
     t0 = time.perf_counter()
-    args = (str(repo / "params.yaml"), str(repo / "data" / "prepared"))
+    args = (str(repo / "params.yaml"), str(repo / PreparedRoot.of_budget(budget).path))
     results = study_results(fn, tasks, workers, study_worker, args, desc)
     return results, (time.perf_counter() - t0) / 60
 

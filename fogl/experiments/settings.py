@@ -1,5 +1,7 @@
-"""The settings of a simulated run, from params.yaml: partition, model, training (and the
-regressors' budget), FedProx, distillation, server, FOGL, pretraining and torch threads."""
+"""The settings of a simulated run, from params.yaml: one of the two budgets (rounds, local
+epochs, learning-rate decay, working resolution, seeds), and the shared sections: partition,
+model, training (and the regressors' own epochs and batch), FedProx, distillation, server, FOGL,
+pretraining and torch threads."""
 
 from __future__ import annotations
 
@@ -7,7 +9,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ..compute import DEVICES, resolve_device
-from ..config import Params, PartitionConfig, run_seeds, working_size
+from ..config import Budget, Params, PartitionConfig
 from ..data.augment import AugmentConfig
 from ..data.views import N_VIEWS
 from ..errors import ConfigError
@@ -19,12 +21,13 @@ from ..models import ModelConfig
 
 @dataclass(frozen=True)
 class Settings:
-    """Everything one simulated run needs, from params.yaml (seeds and the sections partition,
-    model, train, regressors, fedprox, distill, server, fogl, pretrain, compute.torch_threads and
-    compute.device)."""
+    """Everything one simulated run needs, from params.yaml (one budget, and the sections
+    partition, model, train, regressors, fedprox, distill, server, fogl, pretrain,
+    compute.torch_threads, compute.device and compute.deterministic)."""
 
+    budget: str  # the budget's name: study | sweep
     seed: int  # this run's seed (partition, initial model, training draws): see with_seed
-    seeds: tuple[int, ...]  # every seed a table cell or the focus experiment runs over
+    seeds: tuple[int, ...]  # the budget's seeds: every cell or focus run runs once per seed
     partition: PartitionConfig
     model: ModelConfig
     train: TrainConfig
@@ -38,9 +41,25 @@ class Settings:
     torch_threads: int
     device: str  # "cpu" | "cuda": compute.device resolved on this machine (part of a cell's key)
     deterministic: bool  # on CUDA: deterministic kernels (compute.deterministic)
-    regressor_train: TrainConfig  # Exp 5's AlexNet / ResNet-50 (the default scale shrinks them)
-    regressor_rounds: int
-    regressor_step1_max_rounds: int
+    regressor_train: TrainConfig  # Exp 5's AlexNet / ResNet-50: their own epochs and batch
+
+    @property
+    def budget_now(self) -> Budget:
+        """The budget these settings train at (after any change to their rounds or seeds)."""
+        return Budget(
+            self.budget,
+            self.seeds,
+            self.model.image_size,
+            self.rounds,
+            self.train.epochs,
+            self.train.lr_decay,
+            self.evaluate_every,
+        )
+
+    def judged(self) -> Settings:
+        """These settings with every FOGL elimination judged on the test set (a study's
+        diagnosis: the runs' models and accuracies are the same, their records say more)."""
+        return replace(self, fogl=replace(self.fogl, judge_eliminations=True))
 
     def with_seed(self, seed: int) -> Settings:
         """The settings of the run with ``seed``: its partition is dealt with it too."""
@@ -48,28 +67,30 @@ class Settings:
 
     def for_backbone(self, backbone: str) -> Settings:
         """The settings a backbone trains with (``model.name`` = ``backbone``): the regressors
-        have their own budget."""
+        train the budget's rounds with their own local epochs and batch."""
         model = replace(self.model, name=backbone)
         if backbone == "grconvnet":
             return replace(self, model=model)
-        fogl = replace(self.fogl, step1_max_rounds=self.regressor_step1_max_rounds)
-        return replace(
-            self, model=model, train=self.regressor_train, rounds=self.regressor_rounds, fogl=fogl
-        )
+        return replace(self, model=model, train=self.regressor_train)
 
     @classmethod
-    def load(cls, path: str | Path = "params.yaml", overrides: dict | None = None) -> Settings:
-        """Settings from a params file, with ``overrides`` (dotted key -> value) applied first."""
-        return cls.from_params(Params.load(path).with_overrides(overrides or {}))
+    def load(
+        cls, path: str | Path = "params.yaml", overrides: dict | None = None, *, budget: str
+    ) -> Settings:
+        """Settings at ``budget`` (study | sweep) from a params file, with ``overrides`` (dotted
+        key -> value) applied first."""
+        return cls.from_params(Params.load(path).with_overrides(overrides or {}), budget)
 
     @classmethod
-    def from_params(cls, p: Params) -> Settings:
+    def from_params(cls, p: Params, budget: str | Budget) -> Settings:
+        """The settings at ``budget`` (its name, or the budget itself)."""
+        b = budget if isinstance(budget, Budget) else Budget.from_params(p, budget)
         m, t, a = p.section("model"), p.section("train"), p.section("train").section("augment")
         g = p.section("regressors")
         d, f = p.section("distill"), p.section("fogl")
         model = ModelConfig(
             name="grconvnet",  # the tables' backbone; for_backbone switches it
-            image_size=working_size(p),
+            image_size=b.size_px,
             channel_size=m.get("channel_size", int, low=1),
             dropout=m.get("dropout", float, low=0.0, high=1.0, high_open=True),
             alexnet_input_px=m.get("alexnet_input_px", int, low=63),
@@ -91,14 +112,14 @@ class Settings:
                 f"{augment.zoom_max}"
             )
         train = TrainConfig(
-            epochs=t.get("local_epochs", int, low=1),
+            epochs=b.local_epochs,
             batch_size=t.get("batch_size", int, low=2),
             optimizer=t.get("optimizer", str, choices=OPTIMIZERS),
             lr=t.get("lr", float, low=0.0, low_open=True),
             momentum=t.get("momentum", float, low=0.0, high=1.0, high_open=True),
             weight_decay=t.get("weight_decay", float, low=0.0),
             augment=augment,
-            lr_decay=t.get("lr_decay", float, low=0.0, high=1.0, low_open=True),
+            lr_decay=b.lr_decay,
             precision=t.get("precision", str, choices=PRECISIONS),
         )
         # "estimate" rather than null: `dvc exp run -S` rewrites a YAML null as an empty value
@@ -116,7 +137,10 @@ class Settings:
             aux_eval_images=f.get("aux_eval_images", int, low=0),
             beta=f.get("beta", float, low=0.0),
             gamma=f.get("gamma", int, low=1),
-            step1_max_rounds=f.get("step1_max_rounds", int, low=1),
+            step1_max_rounds=step1_cap(
+                f.get("step1_max_share", float, low=0.0, high=1.0, low_open=True, high_open=True),
+                b.rounds,
+            ),
             bandwidth=None if bandwidth is None else float(bandwidth),
             bandwidth_quantile=f.get("bandwidth_quantile", float, low=0.0, high=1.0, low_open=True),
             bandwidth_noise_floor=f.get("bandwidth_noise_floor", float, low=0.0),
@@ -127,18 +151,6 @@ class Settings:
             aux_chunks=f.get("aux_chunks", int, low=1),
             ensemble=f.get("ensemble", str, choices=ENSEMBLE_WEIGHTS),
         )
-        rounds = t.get("rounds", int, low=1)
-        regressor_rounds = g.get("rounds", int, low=1)
-        regressor_cap = g.get("step1_max_rounds", int, low=1)
-        for cap_key, cap, budget_key, budget in (
-            ("fogl.step1_max_rounds", fogl.step1_max_rounds, "train.rounds", rounds),
-            ("regressors.step1_max_rounds", regressor_cap, "regressors.rounds", regressor_rounds),
-        ):
-            if cap >= budget:
-                raise ConfigError(
-                    f"{p.source}: {cap_key} = {cap} leaves no round for FOGL's Step 2 "
-                    f"({budget_key} = {budget}); make it smaller"
-                )
         distill = DistillConfig(
             d.get("steps", int, low=0),
             d.get("batch_size", int, low=2),
@@ -146,15 +158,15 @@ class Settings:
             d.get("gt_weight", float, low=0.0),
             d.get("batchnorm", str, choices=BATCHNORM_MODES),
         )
-        seeds = run_seeds(p)
         return cls(
-            seed=seeds[0],
-            seeds=seeds,
-            partition=PartitionConfig.from_params(p),
+            budget=b.name,
+            seed=b.seeds[0],
+            seeds=b.seeds,
+            partition=PartitionConfig.from_params(p, b.seeds[0]),
             model=model,
             train=train,
-            rounds=rounds,
-            evaluate_every=t.get("evaluate_every", int, low=1),
+            rounds=b.rounds,
+            evaluate_every=b.evaluate_every,
             prox_mu=p.section("fedprox").get("mu", float, low=0.0),
             distill=distill,
             aux_copies=p.section("server").get("aux_copies", int, low=1),
@@ -170,6 +182,11 @@ class Settings:
                 epochs=g.get("local_epochs", int, low=1),
                 batch_size=g.get("batch_size", int, low=2),
             ),
-            regressor_rounds=regressor_rounds,
-            regressor_step1_max_rounds=regressor_cap,
         )
+
+
+def step1_cap(share: float, rounds: int) -> int:
+    """FOGL's cap on Step 1 at a budget of ``rounds``: ``fogl.step1_max_share`` of them, rounded
+    down, at least one (the paper's profile: 25 of 50). A share below 1 of at least two rounds
+    always leaves Step 2 a round."""
+    return max(1, min(rounds - 1, int(share * rounds)))

@@ -28,7 +28,7 @@ from .spec import CellSpec
 
 def lone_models(env: Environment, start: State, rounds: int, progress=None) -> list[State]:
     """Each robot's model trained on its shard alone as the cells' robots train: ``rounds``
-    rounds of ``train.local_epochs`` epochs, the learning rate decayed every round, its
+    rounds of the budget's local epochs, the learning rate decayed every round, its
     optimiser restarted every round (the local Ensemble's robots, :func:`train_ensemble`)."""
     states, _ = train_ensemble(env, start, Schedule(rounds, evaluate_every=0), progress)
     return states

@@ -61,6 +61,9 @@ class FoglConfig:
     light_elimination: bool  # FOGL-l eliminates by the auxiliary rule (False: no elimination)
     ensemble: str  # uniform | size (weights = cluster training images)
     light: bool = False  # FOGL-l: no cross-evaluation, auxiliary profile only (set by the variant)
+    # diagnosis only (a study sets it; the method never reads what it measures): score both
+    # models of every Step-1 elimination on the test set (Step1Round.replacement_gain)
+    judge_eliminations: bool = False
 
 
 @dataclass
@@ -76,6 +79,9 @@ class Step1Round:
     bandwidth: float = 0.0  # the mean-shift bandwidth this round's clustering used (points)
     slots: list = field(default_factory=list)  # cluster of each robot's slot (slot_labels)
     absent: list = field(default_factory=list)  # robots whose update or report did not arrive
+    # judged runs only: per elimination with a replacement (in ``eliminated``'s order), the
+    # replacement's model's test accuracy minus the eliminated robot's (points)
+    replacement_gain: list = field(default_factory=list)
 
 
 class StabilityRule:
@@ -139,6 +145,7 @@ class CrossEvaluation(RoundHook):
             env.server.seed,
         )
         self.aux_eval = aux_eval
+        self.judge = env.test if cfg.judge_eliminations else None
         self.fleet = env.fleet
         self.rounds: list[Step1Round] = []
         self.stability = StabilityRule(cfg.gamma, cfg.step1_max_rounds)
@@ -190,6 +197,21 @@ class CrossEvaluation(RoundHook):
             profile.append([100.0 * ok[c].mean() for c in self.chunks])
             overall.append(100.0 * ok.mean())
         return np.array(profile), np.array(overall)
+
+    def replacement_gains(
+        self, updates: Sequence[LocalUpdate], eliminated: dict[int, int]
+    ) -> list[float]:
+        """Each elimination's replacement's test accuracy minus the eliminated robot's model's
+        (points), for the eliminations with a replacement, in ``eliminated``'s order; every
+        model involved scored once."""
+        pairs = [(j, i) for j, i in eliminated.items() if i >= 0]
+        scored = sorted({k for pair in pairs for k in pair})
+        outputs = many_outputs(self.model, [updates[k].state for k in scored], self.judge.inputs)
+        acc = {
+            k: 100.0 * float(correct_from_outputs(self.model, y, self.judge).mean())
+            for k, y in zip(scored, outputs)
+        }
+        return [round(acc[i] - acc[j], 4) for j, i in pairs]
 
     # -- the hook -------------------------------------------------------------------------------
     def cluster(
@@ -249,6 +271,7 @@ class CrossEvaluation(RoundHook):
         slots = self.over_all(robots, slot_labels(present, eliminated))
         self._finished = self.stability.observe(slots)
         self._last = (robots, m, profile)
+        gains = [] if self.judge is None else self.replacement_gains(updates, eliminated)
         self.rounds.append(
             Step1Round(
                 round_idx,
@@ -260,6 +283,7 @@ class CrossEvaluation(RoundHook):
                 round(bw, 6),
                 slots,
                 [r.id for r in self.robots if r.id not in robots],
+                gains,
             )
         )
         # slot j aggregates its replacement's model; auxiliary-only eliminations sit this round out

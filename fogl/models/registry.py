@@ -13,7 +13,7 @@ MODEL_NAMES = ("grconvnet", "alexnet", "resnet50")
 
 @dataclass(frozen=True)
 class ModelConfig:
-    """A backbone and its sizes (params.yaml sections ``prepare.size_px`` and ``model``, which
+    """A backbone and its sizes (a budget's ``size_px`` and params.yaml's ``model``, which
     hold the defaults)."""
 
     name: str  # grconvnet | alexnet | resnet50

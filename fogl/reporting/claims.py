@@ -26,7 +26,7 @@ inconclusive (a decisive one is a 5% event, or a sign that the intervals are too
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Collection, Iterator, Mapping
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,10 +112,11 @@ def accuracy_slope(v: Values):
     return _mean(slope_over_r([_get(v, 2, row, c) for c in COLUMNS]) for row in rows)
 
 
-def fogl_win_share(v: Values):
-    gains = _gains(v, 2, NON_IID, AVERAGE)
-    wins = [np.where(np.isnan(g), np.nan, np.greater(g, 0).astype(float)) for g in gains]
-    return 100.0 * _mean(wins)
+def non_iid_gain(v: Values):
+    """FOGL-X minus X over Table II's 12 non-IID cells (X = FedAvg, FedProx, FedNova): a mean
+    gain, not the share of wins (a bounded share, 100 % in every seed, would measure no spread
+    for a t-test to read)."""
+    return _mean(_gains(v, 2, NON_IID, AVERAGE))
 
 
 def gain_slope(v: Values):
@@ -241,6 +242,11 @@ class Claim:
     compute: Callable[[Values], float]
     quoted: float | None = None  # the figure the paper's text quotes for the statistic
     aa: bool = False  # an A/A check: outside the family, expected inconclusive
+    in_family: bool = True  # False: reported as it comes out, outside Holm's family
+
+    @property
+    def family(self) -> bool:
+        return self.in_family and not self.aa
 
     def __call__(self, values: Values):
         return self.compute(values)
@@ -259,10 +265,10 @@ CLAIMS: tuple[Claim, ...] = (
     Claim(
         "II.wins",
         "Table II: FOGL beats its base algorithm in most situations, except a few IID cases (V-A)",
-        "share of the 12 non-IID cells (FOGL-Avg, -Prox, -Nova x r = 0.25 ... 1.0) in which FOGL "
-        "beats its base algorithm (%)",
-        Above(50.0),
-        fogl_win_share,
+        "FOGL-X minus X, mean over the 12 non-IID cells (FOGL-Avg, -Prox, -Nova x r = 0.25 ... "
+        "1.0) (points)",
+        Above(0.0),
+        non_iid_gain,
     ),
     Claim(
         "II.gain_trend",
@@ -496,15 +502,18 @@ def check_claims(
     paper: Values,
     ours: Mapping[int, Values],
     untrained: Mapping[int, Collection[Key]] | None = None,
+    claims: Sequence[Claim] | None = None,
 ) -> list[dict]:
-    """Every claim, then the A/A checks, on the paper's values and on ours (``ours``: seed ->
-    that seed's values; ``untrained``: seed -> the keys whose run did not train in that seed).
+    """Every claim (``claims``, default the tables' and then the A/A checks), on the paper's
+    values and on ours (``ours``: seed -> that seed's values; ``untrained``: seed -> the keys
+    whose run did not train in that seed); Holm's family is the claims ``in_family`` that are
+    not A/A checks.
     Each row: the statistic on the paper's values, ours per seed, the seeds left out and why,
     ``n``, mean and 95% interval, p-values, the verdict at 95%, the Holm-adjusted verdict (family
     rows) and the smallest effect ``n`` could settle."""
     untrained = untrained or {}
     rows, samples = [], []
-    for claim in CLAIMS + AA_CHECKS:
+    for claim in CLAIMS + AA_CHECKS if claims is None else claims:
         p = _finite(float(claim(paper)))
         per_seed, left_out = {}, {}
         for seed, values in sorted(ours.items()):
@@ -539,7 +548,7 @@ def check_claims(
                 "p_value": _finite(p_value),
                 "verdict": AA_VERDICTS.get(verdict, verdict) if claim.aa else verdict,
                 "min_effect": _finite(min_effect(sample)),
-                "family": not claim.aa,
+                "family": claim.family,
                 "aa_check": claim.aa,
             }
         )

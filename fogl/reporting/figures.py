@@ -121,3 +121,45 @@ def transfer_heatmap(matrix, names: Sequence[str], path: str | Path, title: str)
     ax.set_title(title, fontsize=9)
     fig.colorbar(im, ax=ax, label="grasp accuracy (%)")
     save_figure(fig, path)
+
+
+def premise_figure(
+    ours: dict, paper: dict, ratios: Sequence[float], path: str | Path, budget
+) -> None:
+    """Accuracy over the non-IID ratio r: FedAvg and FOGL-FedAvg (``ours``: name -> one
+    ``{mean, half_width, n}`` per r, and ``"Oracle"``: one), the mean over the seeds with its 95%
+    band, the Oracle as a line; the paper's two curves (``paper``: name -> one value per r)
+    dashed beside them. ``budget``: what the runs trained at (its ``text()`` captions it)."""
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    colours = {"FedAvg": "tab:blue", "FOGL-Avg": "tab:orange"}
+    x = np.asarray(ratios, dtype=float)
+    for name, colour in colours.items():
+        rows = ours[name]
+        mean = np.array([np.nan if r["mean"] is None else r["mean"] for r in rows])
+        hw = np.array([np.nan if r["half_width"] is None else r["half_width"] for r in rows])
+        ax.plot(x, mean, marker="o", color=colour, label=f"{name}, ours")
+        if np.all(np.isfinite(hw)):
+            ax.fill_between(x, mean - hw, mean + hw, color=colour, alpha=0.18, linewidth=0)
+        if name in paper:
+            ax.plot(
+                x,
+                paper[name],
+                "--",
+                marker="s",
+                markersize=3,
+                color=colour,
+                alpha=0.7,
+                label=f"{name}, paper",
+            )
+    oracle = ours.get("Oracle")
+    if oracle and oracle["mean"] is not None:
+        ax.axhline(oracle["mean"], color="0.3", linestyle=":", label="Oracle, ours")
+    ax.set_xlabel("non-IID ratio r (0 = IID, 1 = each robot holds one category)")
+    ax.set_ylabel("grasp accuracy on the test set (%)")
+    ax.set_xticks(x)
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower left")
+    n = max(r["n"] for r in ours["FedAvg"])
+    ax.set_title(f"{budget.text().split(', seeds')[0]}; {n} seeds, 95% bands", fontsize=9)
+    save_figure(fig, path)

@@ -293,3 +293,29 @@ def min_effect(sample: Sample, alpha: float = ALPHA):
     settle at two-sided level ``alpha``: ``t_crit * s / sqrt(n)`` (for :class:`Within`, the
     distance inside, or outside, each bound). NaN where nothing was measured."""
     return _scalar(t_critical(alpha, sample.n) * np.asarray(sample.se))
+
+
+POWER = 0.8
+
+
+def detectable_effect(sd: float, n: int, alpha: float = ALPHA, power: float = POWER) -> float:
+    """The smallest true effect (distance from a claim's threshold) that ``n`` paired values
+    spreading with ``sd`` detect with probability ``power`` in the two-sided test at ``alpha``:
+    ``(t_{1 - alpha/2} + t_{power}) * sd / sqrt(n)``, Student's t with ``n - 1`` degrees of
+    freedom (the usual normal-approximation shift, with t quantiles). Not the 50 % point
+    ``t_{1 - alpha/2} * sd / sqrt(n)`` that :func:`min_effect` gives. NaN with fewer than two
+    values or no spread."""
+    if n < 2 or not (math.isfinite(sd) and sd > 0):
+        return math.nan
+    return (t_critical(alpha, n) + float(stats.t.ppf(power, n - 1))) * sd / math.sqrt(n)
+
+
+def detectable_margin(sd: float, n: int, alpha: float = ALPHA, power: float = POWER) -> float:
+    """The smallest equivalence margin ``±d`` that ``n`` paired values spreading with ``sd``
+    confirm (TOST at ``alpha``: the 95% interval inside ``±d``) with probability ``power`` when
+    the true difference is 0: ``(t_{1 - alpha/2} + t_{(1 + power)/2}) * sd / sqrt(n)``: the
+    interval misses one bound or the other with probability ``1 - power``, about half of it on
+    each side. NaN with fewer than two values or no spread."""
+    if n < 2 or not (math.isfinite(sd) and sd > 0):
+        return math.nan
+    return (t_critical(alpha, n) + float(stats.t.ppf((1 + power) / 2, n - 1))) * sd / math.sqrt(n)

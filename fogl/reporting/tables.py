@@ -36,6 +36,10 @@ NOT_TRAINED_NOTE = (
     f"*{NOT_TRAINED}*: in every seed the final model scores no better than the untrained start "
     f"model it began from; {DAGGER}: in some seeds (their count given), the mean includes them."
 )
+MISSING_NOTE = (
+    "*n = k of N*: only k of the N seeds' runs gave an accuracy; the mean and interval are over "
+    "those k."
+)
 
 
 @dataclass(frozen=True)
@@ -45,12 +49,19 @@ class Entry(Interval):
     result, and says so."""
 
     untrained: int = 0
+    seeds: int = 0  # the seeds the entry ran over; more than n where a seed gave no accuracy
+
+    @property
+    def missing(self) -> int:
+        """Seeds whose run gave no accuracy (NaN): left out of the mean, and said so."""
+        return max(0, self.seeds - self.n)
 
     def text(self, sep: str = " ± ", dagger: str = DAGGER) -> str:
         if self.n and self.untrained == self.n:
             return NOT_TRAINED
         text = super().text(sep)
-        return f"{text} {dagger}{self.untrained}" if self.untrained else text
+        text = f"{text} {dagger}{self.untrained}" if self.untrained else text
+        return f"{text} (n = {self.n} of {self.seeds})" if self.missing else text
 
 
 def table_values(
@@ -64,12 +75,15 @@ def table_values(
         values = []
         for column in table.columns:
             spec = cell_for(table, row, column)
+            if spec is None:
+                values.append(None)
+                continue
+            runs = list(accuracy.get(spec.label, ()))
             values.append(
-                None
-                if spec is None
-                else Entry(
-                    **asdict(mean_ci(accuracy.get(spec.label, ()))),
+                Entry(
+                    **asdict(mean_ci(runs)),
                     untrained=untrained.get(spec.label, 0),
+                    seeds=len(runs),
                 )
             )
         out.append(values)
@@ -80,23 +94,46 @@ def any_untrained(values) -> bool:
     return any(v is not None and v.untrained for row in values for v in row)
 
 
+def any_missing(values) -> bool:
+    return any(v is not None and v.missing for row in values for v in row)
+
+
 def _fmt(v: Entry | float | None, sep: str = " ± ", dagger: str = DAGGER) -> str:
     if isinstance(v, Entry):
         return v.text(sep, dagger)
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.2f}"
 
 
-def render_markdown(table: Table, values, note: str = "") -> str:
+def budget_caption(budget) -> str:
+    """What a table ran at (a :class:`fogl.config.Budget`): its budget and seeds, and what one
+    seed can show."""
+    text = f"At the sweep budget: {budget.text()}."
+    if len(budget.seeds) == 1:
+        text += " One seed: every entry is a single run, with no interval."
+    return text
+
+
+def render_markdown(table: Table, values, note: str = "", budget=None) -> str:
+    """The table in Markdown; ``budget`` (a :class:`fogl.config.Budget`) captions it."""
     head = "| Algorithm | " + " | ".join(c.name for c in table.columns) + " |"
     lines = [
         f"**Table {_roman(table.number)}.** {table.title} (grasp accuracy, %: {CI_NOTE})",
+        *([budget_caption(budget)] if budget is not None else []),
         "",
         head,
         "|" + "---|" * (len(table.columns) + 1),
     ]
     for row, vals in zip(table.rows, values):
         lines.append(f"| {row} | " + " | ".join(_fmt(v) for v in vals) + " |")
-    notes = [n for n in (note, NOT_TRAINED_NOTE if any_untrained(values) else "") if n]
+    notes = [
+        n
+        for n in (
+            note,
+            NOT_TRAINED_NOTE if any_untrained(values) else "",
+            MISSING_NOTE if any_missing(values) else "",
+        )
+        if n
+    ]
     return "\n".join(lines + [f"\n{n}" for n in notes]) + "\n"
 
 

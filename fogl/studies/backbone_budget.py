@@ -1,14 +1,15 @@
-"""Exp 5's regression backbones (AlexNet, ResNet-50): does their Oracle learn, and at what
-budget? On the calibration draw, so the regressors' budget is chosen without the tables'
-benchmark.
+"""Exp 5's regression backbones (AlexNet, ResNet-50): does their Oracle learn at the sweep
+budget, which Table VI runs at, and at what budget? On the calibration draw, so the regressors'
+budget is chosen without the tables' benchmark.
 
 Each run is Table VI's Oracle cell at IID (central training on all robots' training images for
 rounds x local epochs epochs; it uses no server data, so the calibration draw, which has no
-Jacquard set, is all it needs) with ``regressors.rounds`` and ``regressors.local_epochs`` set, the
-rest at the default params. The budgets: the default one (``regressors.*``), a third of its rounds
-(at least 2) and three times its local epochs. A cell also scores its untrained start model, so a
-run that did not learn shows as one. The budget is chosen from the Oracle alone (the target:
-at least 50 %), never from how a federated method compares with another.
+Jacquard set, is all it needs) at the sweep budget with its rounds (``sweep_budget.rounds``) and
+the regressors' local epochs (``regressors.local_epochs``) set, the rest at the default params.
+The budgets: Table VI's (the sweep budget's rounds, the regressors' epochs), a third of its
+rounds (at least 2) and three times its local epochs. A cell also scores its untrained start
+model, so a run that did not learn shows as one. The budget is chosen from the Oracle alone (the
+target: at least 50 %), never from how a federated method compares with another.
 """
 
 from __future__ import annotations
@@ -41,9 +42,9 @@ Budget = tuple[int, int]  # (rounds, local epochs)
 
 
 def budgets(base: Settings) -> list[Budget]:
-    """A third of the default rounds (at least 2), the default and three times its local
-    epochs, each once."""
-    rounds, epochs = base.regressor_rounds, base.regressor_train.epochs
+    """A third of Table VI's rounds (at least 2), Table VI's and three times its local epochs,
+    each once."""
+    rounds, epochs = base.rounds, base.regressor_train.epochs
     out: list[Budget] = []
     for b in ((max(2, rounds // 3), epochs), (rounds, epochs), (rounds, 3 * epochs)):
         if b not in out:
@@ -52,14 +53,9 @@ def budgets(base: Settings) -> list[Budget]:
 
 
 def budget_overrides(base: Settings, budget: Budget) -> dict:
-    """The params of a regressors' budget: ``regressors.rounds`` and ``.local_epochs``, and
-    FOGL's Step-1 cap kept below the rounds."""
+    """The params of a regressors' budget: the budget's rounds and ``regressors.local_epochs``."""
     rounds, epochs = budget
-    return {
-        "regressors.rounds": rounds,
-        "regressors.local_epochs": epochs,
-        "regressors.step1_max_rounds": min(base.regressor_step1_max_rounds, rounds - 1),
-    }
+    return {f"{base.budget}_budget.rounds": rounds, "regressors.local_epochs": epochs}
 
 
 def study_tasks(seeds: Sequence[int], all_budgets: Sequence[Budget]) -> list[tuple]:
@@ -114,7 +110,7 @@ def report(
     """reports/backbone_budget.md and its JSON; returns the Markdown."""
     rows = summarize(results, seeds, all_budgets)
     m = base.model
-    default = (base.regressor_rounds, base.regressor_train.epochs)
+    default = (base.rounds, base.regressor_train.epochs)
     n_test = next(iter(results.values()))["n_test"]
     lines = [
         "# Exp 5's regression backbones: Oracle accuracy against the budget",

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..config import CalibrationConfig, Params, calibration_budget
 from ..errors import ConfigError
 from ..experiments.cache import CellCache
 from ..experiments.central import (
@@ -98,7 +99,7 @@ HELD_OUT = (
 RATIOS = tuple(float(r) for r in R)  # Table II's columns: IID, r = 0.25, 0.5, 0.75, 1.0
 STEPS = tuple(f"fedavg_step:{a}->{b}" for a, b in zip(COLUMNS, COLUMNS[1:]))
 # the claims' family (fogl.reporting.claims): the m of Holm's procedure
-FAMILY_SIZE = sum(not c.aa for c in CLAIMS)
+FAMILY_SIZE = sum(c.family for c in CLAIMS)
 POWER_SEEDS = (3, 4, 5, 6, 8, 10)
 
 
@@ -215,6 +216,7 @@ class StudyData:
     settings: Settings
     data: Datasets
     n_folds: int
+    short_rounds: int  # leave-one-category-out and the transfer: this many rounds (no target)
     data_dirs: tuple[str, ...] = ()
     objects: list[str] = field(init=False)
     heldout_objects: list[str] = field(init=False)
@@ -234,6 +236,12 @@ class StudyData:
     @property
     def heldout_categories(self) -> list[str]:
         return [] if self.data.heldout is None else self.data.heldout.categories
+
+    @property
+    def short(self) -> Settings:
+        """The settings of leave-one-category-out and the transfer: ``short_rounds`` rounds of
+        the study budget (the same steps a round), so that the study fits an hour."""
+        return replace(self.settings, rounds=min(self.short_rounds, self.settings.rounds))
 
     def partition(self, seed: int) -> dict:
         return seed_partition(self.settings, self.data, seed)
@@ -261,8 +269,9 @@ class StudyData:
         return TASK_KINDS[kind](self, seed, *args)
 
 
-def _central(study: StudyData, seed: int, split) -> dict:
-    res = central_run(study.settings, study.data, split, seed, study.steps(seed))
+def _central(study: StudyData, seed: int, split, short: bool = False) -> dict:
+    settings = study.short if short else study.settings
+    res = central_run(settings, study.data, split, seed, study.steps(seed))
     return {
         "correct": res.correct,
         "categories": res.categories,
@@ -271,9 +280,15 @@ def _central(study: StudyData, seed: int, split) -> dict:
     }
 
 
-def _image(study: StudyData, seed: int) -> dict:
+def _image(study: StudyData, seed: int, short: bool = False) -> dict:
     n_held = 0 if study.data.heldout is None else len(study.data.heldout)
-    return _central(study, seed, image_wise(study.partition(seed), n_held))
+    return _central(study, seed, image_wise(study.partition(seed), n_held), short)
+
+
+def _image_short(study: StudyData, seed: int) -> dict:
+    """The image-wise model at the short schedule: what leave-one-category-out is read
+    against."""
+    return _image(study, seed, short=True)
 
 
 def _objects(study: StudyData, seed: int, fold: int) -> dict:
@@ -285,12 +300,12 @@ def _objects(study: StudyData, seed: int, fold: int) -> dict:
 def _category(study: StudyData, seed: int, category: str) -> dict:
     pool = pool_rows(study.partition(seed))
     split = leave_category_out(pool, study.categories, study.heldout_categories, category)
-    return _central(study, seed, split)
+    return _central(study, seed, split, short=True)
 
 
 def _transfer(study: StudyData, seed: int, fold: int) -> dict:
     return unseen_transfer(
-        study.settings,
+        study.short,
         study.data,
         seed,
         study.objects,
@@ -316,6 +331,7 @@ def _cell(study: StudyData, seed: int, method: str, r: float, replica: int) -> d
 
 TASK_KINDS: dict[str, Callable[..., dict]] = {
     "image": _image,
+    "image_short": _image_short,
     "objects": _objects,
     "category": _category,
     "transfer": _transfer,
@@ -345,29 +361,35 @@ def study_tasks(seeds: Sequence[int], categories: Sequence[str], n_folds: int) -
     """Every task of the study, the longest kinds first (so a pool's workers end together)."""
     cells = [cell_task(c) for s in seeds for c in federated_cells(s)]
     tasks = [t for t in cells if t[2] == "ensemble"]
-    tasks += [("transfer", s, f) for s in seeds for f in range(n_folds)]
     tasks += [t for t in cells if t[2] != "ensemble"]
     tasks += [("image", s) for s in seeds]
     tasks += [("objects", s, f) for s in seeds for f in range(n_folds)]
+    # the short schedule's (leave-one-category-out, the transfer) last
+    tasks += [("transfer", s, f) for s in seeds for f in range(n_folds)]
+    tasks += [("image_short", s) for s in seeds]
     tasks += [("category", s, c) for s in seeds for c in categories]
     return tasks
 
 
 @dataclass(frozen=True)
 class StudyJob:
-    """What a pool worker loads: the params file and the calibration draw's prepared folders;
-    ``cache``: keep the federated cells in the cell cache (keyed by the folders' bytes)."""
+    """What a pool worker loads: the params file (the study budget over ``calibration.seeds``,
+    ``calibration.object_folds`` and ``.short_rounds``) and the calibration draw's prepared
+    folders; ``cache``: keep the federated cells in the cell cache (keyed by the folders'
+    bytes)."""
 
     params_path: str
     cornell_dir: str
     heldout_dir: str
-    n_folds: int
     cache: bool = True
 
     def load(self) -> StudyData:
+        p = Params.load(self.params_path)
+        settings = Settings.from_params(p, calibration_budget(p))
+        cfg = CalibrationConfig.from_params(p)
         data = Datasets.load(self.cornell_dir, None, self.heldout_dir)
         dirs = (self.cornell_dir, self.heldout_dir) if self.cache else ()
-        return StudyData(Settings.load(self.params_path), data, self.n_folds, dirs)
+        return StudyData(settings, data, cfg.object_folds, cfg.short_rounds, dirs)
 
 
 _WORKER: dict = {}
@@ -430,7 +452,7 @@ def federated_figures(results: dict, seed: int, oracle: float) -> dict:
 
 def seed_figures(results: dict, seed: int, categories: Sequence[str], n_folds: int) -> dict:
     """One seed's figures from its task results (the gaps paired within the seed)."""
-    image = results[("image", seed)]
+    image, image_short = results[("image", seed)], results[("image_short", seed)]
     folds = [results[("objects", seed, f)] for f in range(n_folds)]
     object_correct = np.concatenate([np.asarray(r["correct"], bool) for r in folds])
     object_cats = sorted({c for r in folds for c in r["categories"]})
@@ -445,12 +467,14 @@ def seed_figures(results: dict, seed: int, categories: Sequence[str], n_folds: i
     off = ~np.eye(len(names), dtype=bool)
     steps = {
         "image": image["n_steps"],
+        "image_short": image_short["n_steps"],
         "objects": [r["n_steps"] for r in folds],
         "category": [results[("category", seed, c)]["n_steps"] for c in categories],
     }
     figures = {
         "seed": seed,
         "image_wise": _accuracy(image["correct"]),
+        "image_wise_short": _accuracy(image_short["correct"]),
         "image_wise_object_categories": _accuracy(image["correct"], on_object_cats),
         "object_wise": _accuracy(object_correct),
         "leave_category_out": float(np.mean(list(loco.values()))),
@@ -458,7 +482,7 @@ def seed_figures(results: dict, seed: int, categories: Sequence[str], n_folds: i
         "transfer_other": float(np.nanmean(matrix[off])),
     }
     figures["object_gap"] = figures["image_wise_object_categories"] - figures["object_wise"]
-    figures["category_gap"] = figures["image_wise"] - figures["leave_category_out"]
+    figures["category_gap"] = figures["image_wise_short"] - figures["leave_category_out"]
     figures["transfer_gap"] = figures["transfer_own"] - figures["transfer_other"]
     figures.update(federated_figures(results, seed, figures["image_wise"]))
     figures.update(
@@ -478,10 +502,13 @@ def seed_figures(results: dict, seed: int, categories: Sequence[str], n_folds: i
 
 
 def steps_held_fixed(per_seed: list[dict]) -> bool:
-    """Whether every split of every seed took the image-wise split's optimiser steps."""
+    """Whether every split of every seed took the image-wise split's optimiser steps at its
+    schedule: held-out objects the study budget's, leave-one-category-out the short one's."""
     for p in per_seed:
         s = p["n_steps"]
-        if any(n != s["image"] for n in s["objects"] + s["category"]):
+        if any(n != s["image"] for n in s["objects"]) or any(
+            n != s["image_short"] for n in s["category"]
+        ):
             return False
     return True
 
@@ -562,7 +589,7 @@ def _power_lines(aa: dict, n_seeds: int) -> list[str]:
     lines = [
         "## Seeds and power",
         "",
-        "**The A/A spread.** Per seed, FedAvg twice at the default budget: replica 1 redraws "
+        "**The A/A spread.** Per seed, FedAvg twice at the study budget: replica 1 redraws "
         "only the robots' training stream (batch orders, augmentation, dropout), with the same "
         "partition, start model and test images, so the true difference is 0 and its spread "
         f"over the seeds is the training noise of a paired difference ({n_seeds} seeds).",
@@ -646,9 +673,13 @@ def write_report(
     minutes: float,
     machine: str,
     single_object: Sequence[str],
+    short_rounds: int | None = None,
+    candidates: dict | None = None,
 ) -> str:
     """reports/calibration.md, its JSON and the mean transfer matrix's figure; returns the
-    Markdown."""
+    Markdown. ``short_rounds``: the rounds of leave-one-category-out and the transfer (default
+    the budget's); ``candidates``: the budget candidates' record
+    (``reports/budget_candidates.json``), rendered as the table of every candidate tried."""
     from ..reporting.figures import transfer_heatmap
 
     seeds = [p["seed"] for p in per_seed]
@@ -659,11 +690,18 @@ def write_report(
     train = settings.train
     steps = first["n_steps"]["image"]
     fixed = steps_held_fixed(per_seed)
+    short = settings.rounds if short_rounds is None else min(short_rounds, settings.rounds)
+    budget = settings.budget_now
     lines = [
         "# Calibration of the synthetic benchmark against published facts",
         "",
         f"Command: `{COMMAND}` ({len(seeds)} seeds: {', '.join(map(str, seeds))}; {minutes:.0f} "
         f"min on {machine}).",
+        "",
+        f"**Budget.** The study budget ({budget.text().split(', seeds')[0]}), over "
+        f"`calibration.seeds`; leave-one-category-out and the single-category transfer, which "
+        f"have no target, train {short} of its rounds (`calibration.short_rounds`) so that the "
+        "stage fits an hour.",
         "",
         f"**Benchmark draw.** Every run here is on the calibration draw, the synthetic benchmark "
         f"rendered with generator seed {draw_seed} (`calibration.generate_seed`, "
@@ -674,7 +712,8 @@ def write_report(
         "**Splits.** Central training on each seed's IID partition of this draw (the robots' "
         "images; the server's `others` set unused), from the seed's start model with the "
         f"Oracle's schedule ({settings.rounds} rounds, the learning rate x {train.lr_decay:g} "
-        "every round, one optimiser), scored once at the end:",
+        "every round, one optimiser; leave-one-category-out and the transfer "
+        f"{short} rounds), scored once at the end:",
         "",
         "* image-wise: the Oracle's split, the robots' training images; scored on the test split "
         f"and every held-out view ({first['n_test']['image']} images, seed {seeds[0]});",
@@ -685,9 +724,10 @@ def write_report(
         f"{_single_object_text(single_object)} The gap compares the image-wise model on the "
         "same categories;",
         "* leave-one-category-out: each robot category in turn left out of training and scored "
-        "alone; the mean over the categories;",
+        f"alone; the mean over the categories; its gap compares the image-wise model trained "
+        f"for the same {short} rounds;",
         f"* single-category transfer: per fold, each robot of the r = 1 partition trained alone "
-        f"as the cells' robots train ({settings.rounds} rounds of {epochs_text(train.epochs)}, "
+        f"as the cells' robots train ({short} rounds of {epochs_text(train.epochs)}, "
         "the learning rate decayed every round) on its shard without the fold's objects, and "
         "scored on the fold's objects of every category, its own included: every image scored "
         "is of an object the model never trained on. Pooled over the folds; categories with a "
@@ -696,12 +736,13 @@ def write_report(
         f"**Steps held fixed.** Every central model takes the image-wise split's number of "
         f"optimiser steps ({steps} for seed {seeds[0]}: {settings.rounds} rounds x "
         f"{epochs_text(train.epochs)} over its {first['n_train']['image']} images at batch "
-        f"{train.batch_size}), whatever its training set's size: each round runs as many whole "
-        "epochs as fit and the rest of its steps on a random subset"
+        f"{train.batch_size}; leave-one-category-out {first['n_steps']['image_short']}, the "
+        f"image-wise split's steps over {short} rounds), whatever its training set's size: each "
+        "round runs as many whole epochs as fit and the rest of its steps on a random subset"
         + (". Checked: every split of every seed took them." if fixed else ".")
         + ("" if fixed else " **Not every split took them** (see the JSON's `n_steps`)."),
         "",
-        "**Federated cells.** Table II's cells on this draw at the default budget, per seed (the "
+        "**Federated cells.** Table II's cells on this draw at the study budget, per seed (the "
         "seed's partition at each r, its start model, the test split and every held-out view "
         f"scored: {first['n_test_cells']} images): FedAvg at "
         "r = 0 (IID), 0.25, 0.5, 0.75 and 1.0, the local Ensemble at r = 1.0 (each robot "
@@ -818,6 +859,10 @@ def write_report(
         lines.append(f"| {c} | {interval_text(mean_ci(p['per_category'][c] for p in per_seed))} |")
     aa = aa_summary(per_seed)
     lines += [""] + _power_lines(aa, len(seeds))
+    if candidates is not None:
+        from .budgets import render
+
+        lines += [""] + render(candidates)
     met = sum(t["reading"].startswith("met") for t in targets)
     lines += [
         "",
@@ -834,6 +879,8 @@ def write_report(
         "generate_seed": draw_seed,
         "seeds": seeds,
         "object_folds": n_folds,
+        "short_rounds": short,
+        "budget": {**vars(budget), "seeds": list(budget.seeds)},
         "single_object_categories": list(single_object),
         "steps_held_fixed": fixed,
         "published": {

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..config import Params
+from ..config import Budget, Params
 from ..experiments.cache import CACHE_DIR, CellCache
 from ..experiments.run import Datasets, run_cell
 from ..experiments.settings import Settings
@@ -43,12 +43,16 @@ class DataDirs:
 
 @dataclass
 class StudyContext:
-    """One process's view of a study: the params (every run's settings derive from them), the
-    data, and where finished cells are kept (``data_dirs``: the folders the data came from, which
-    key the cache; empty: no cache, as for data built in memory)."""
+    """One process's view of a study: the params and the budget (every run's settings derive
+    from them; ``seeds`` in place of the budget's where the study has its own), the data, and
+    where finished cells are kept (``data_dirs``: the folders the data came from, which key the
+    cache; empty: no cache, as for data built in memory)."""
 
     params: Params
     data: Datasets
+    budget: str  # study | sweep
+    seeds: tuple[int, ...] | None = None
+    judged: bool = False  # FOGL's eliminations judged on the test set (Settings.judged)
     data_dirs: tuple[str, ...] = ()
     cache_root: Path = CACHE_DIR
     _settings: dict = field(default_factory=dict, init=False, repr=False)
@@ -58,7 +62,9 @@ class StudyContext:
         """The settings with ``overrides`` (dotted key -> value) applied to the params."""
         key = tuple(sorted((overrides or {}).items()))
         if key not in self._settings:
-            self._settings[key] = Settings.from_params(self.params.with_overrides(dict(key)))
+            p = self.params.with_overrides(dict(key))
+            settings = Settings.from_params(p, Budget.from_params(p, self.budget, self.seeds))
+            self._settings[key] = settings.judged() if self.judged else settings
         return self._settings[key]
 
     def cache(self, overrides: dict | None = None) -> CellCache | None:
@@ -108,15 +114,20 @@ def outcome(result: CellResult) -> dict:
 
 @dataclass(frozen=True)
 class StudyJob:
-    """What a pool worker loads: the params file and the prepared folders."""
+    """What a pool worker loads: the params file, the budget (and the study's own seeds, if
+    any) and the prepared folders."""
 
     params_path: str
     data: DataDirs
+    budget: str  # study | sweep
+    seeds: tuple[int, ...] | None = None
+    judged: bool = False  # FOGL's eliminations judged on the test set
     cache: bool = True  # keep finished cells (StudyContext.cell) in the cell cache
 
     def load(self) -> StudyContext:
         dirs = self.data.paths if self.cache else ()
-        return StudyContext(Params.load(self.params_path), self.data.load(), dirs)
+        params, data = Params.load(self.params_path), self.data.load()
+        return StudyContext(params, data, self.budget, self.seeds, self.judged, dirs)
 
 
 _WORKER: dict = {}

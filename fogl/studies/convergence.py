@@ -1,15 +1,16 @@
-"""The convergence study: what the default round budget loses against 2x and 4x its rounds,
-paired by seed, for the Oracle, FedAvg IID and FedAvg r = 1.0, on the calibration draw.
+"""The convergence study: what the study budget loses against twice its rounds, paired by seed,
+for FedAvg IID and FedAvg r = 1.0, on the calibration draw.
 
-Each budget R is its own run (``train.rounds = R``) whose learning-rate decay per round is
-scaled so that the whole schedule decays as much as the default one does over ``train.rounds``
-(``lr_decay ** (train.rounds / R)``): a longer budget is the same schedule, stretched. Every run
-records its test accuracy every ``train.evaluate_every`` rounds, so the figure also shows each
-curve. The report gives each budget's final accuracy (mean over the seeds ± 95% interval), what
-the default loses against each longer budget (paired by seed), and, per budget, the two gaps the
-calibration targets read (FedAvg IID minus the Oracle, FedAvg IID minus FedAvg r = 1.0).
+Each budget R is its own run (``study_budget.rounds = R``) whose learning-rate decay per round
+is scaled so that the whole schedule decays as much as the study budget's does over its rounds
+(``lr_decay ** (rounds / R)``): a longer budget is the same schedule, stretched; FOGL's Step-1
+cap follows its rule (``fogl.step1_max_share`` of R). Every run records its test accuracy every
+``evaluate_every`` rounds, so the figure also shows each curve. The report gives each budget's
+final accuracy (mean over the seeds ± 95% interval), what the study budget loses against the
+longer one (paired by seed), and, per budget, the skew gap the calibration targets read (FedAvg
+IID minus FedAvg r = 1.0).
 
-A task is ``(cell name, rounds, seed)``; the cells are kept in the cell cache, so the default
+A task is ``(cell name, rounds, seed)``; the cells are kept in the cell cache, so the study
 budget's FedAvg cells are the calibration study's.
 """
 
@@ -28,27 +29,23 @@ from .common import StudyContext, epochs_text, interval_text, outcome, write_fil
 
 COMMAND = "dvc repro studies/dvc.yaml:convergence"
 CELLS = {
-    "Oracle": CellSpec("oracle", 0.0),
     "FedAvg IID": CellSpec("fedavg", 0.0),
     "FedAvg r=1.0": CellSpec("fedavg", 1.0),
 }
-MULTIPLES = (1, 2, 4)  # the budgets: the default rounds times these
+MULTIPLES = (1, 2)  # the budgets: the study budget's rounds times these
 # the gaps the calibration targets read, per budget: (label, cell, minus cell)
-GAPS = (
-    ("FedAvg IID minus the Oracle", "FedAvg IID", "Oracle"),
-    ("FedAvg IID minus FedAvg r=1.0", "FedAvg IID", "FedAvg r=1.0"),
-)
+GAPS = (("FedAvg IID minus FedAvg r=1.0", "FedAvg IID", "FedAvg r=1.0"),)
 
 
 def budget_overrides(base: Settings, rounds: int) -> dict:
-    """The params of a budget of ``rounds`` rounds: the default schedule, stretched."""
+    """The params of a budget of ``rounds`` rounds: the base budget's schedule, stretched."""
     decay = base.train.lr_decay ** (base.rounds / rounds)
-    cap = min(base.fogl.step1_max_rounds, rounds - 1)
-    return {"train.rounds": rounds, "train.lr_decay": decay, "fogl.step1_max_rounds": cap}
+    section = f"{base.budget}_budget"
+    return {f"{section}.rounds": rounds, f"{section}.lr_decay": decay}
 
 
 def budgets(base: Settings) -> list[int]:
-    """The default rounds and its multiples (:data:`MULTIPLES`)."""
+    """The budget's rounds and its multiples (:data:`MULTIPLES`)."""
     return [base.rounds * k for k in MULTIPLES]
 
 
@@ -117,17 +114,18 @@ def report(
     default, longer = rounds[0], rounds[1:]
     train = base.train
     lines = [
-        "# Convergence: what the default budget loses",
+        "# Convergence: what the study budget loses",
         "",
         f"Command: `{COMMAND}` ({len(results)} runs; {minutes:.0f} min on {machine}).",
         "",
         f"On the calibration draw (generator seed {draw_seed}, `calibration.generate_seed`), "
         "never the tables' benchmark. Budgets R = "
         + ", ".join(str(r) for r in rounds)
-        + f" rounds: the default ({base.rounds} rounds of {epochs_text(train.epochs)}) and "
+        + f" rounds: the study budget ({base.rounds} rounds of {epochs_text(train.epochs)} at "
+        f"{base.model.image_size} px) and "
         + ", ".join(f"{k}x" for k in MULTIPLES[1:])
-        + " its rounds, each with the default schedule stretched: learning rate "
-        f"{train.lr:g}, decayed per round by lr_decay ** ({base.rounds} / R) (train.lr_decay = "
+        + " its rounds, each with the study budget's schedule stretched: learning rate "
+        f"{train.lr:g}, decayed per round by lr_decay ** ({base.rounds} / R) (lr_decay = "
         f"{train.lr_decay:g} at R = {base.rounds}), so every budget decays as much over its "
         "whole run. Final test accuracy (%), mean over seeds "
         f"{list(seeds)} ± 95% interval; a gain or a gap is paired by seed.",
@@ -171,7 +169,7 @@ def report(
         "",
         "convergence: FedAvg IID gains "
         + ", ".join(f"{_text(iid[str(r)])} points at R = {r}" for r in longer)
-        + f" over the default R = {default}",
+        + f" over the study budget's R = {default}",
     ]
     text = "\n".join(lines) + "\n"
     runs = {f"{n}|R={r}|seed={s}": res for (n, r, s), res in sorted(results.items())}

@@ -1,36 +1,33 @@
 """FOGL's mechanism on the tables' benchmark: what Step 1 and Step 2 did in Table II's FOGL-FedAvg
 cells, never how accurate FOGL came out. It reports a result, so it runs on the benchmark the
-tables run on (``data/prepared/``), at the default params.
+tables run on, at the study budget (``data/prepared/study/``).
 
 At the default ``fogl.views``, per column of Table II (r = 0 ... 1.0): the Step-2 clusters (how
 many, and their adjusted Rand index against the robots' categories and against their home/office
 group), the robots eliminated (per Step-1 round, and those Step 2 leaves out), Step 1's length and
 what ended it. Against the number of exact views each validation image is scored under
-(:data:`VIEWS`), the same at IID and r = 1.0. Every Step-1 round each local model is also scored
-on the test set (diagnosis only: the method never sees these numbers), and each elimination is
-judged by how much better its replacement's model is there than the eliminated robot's (the
-*replacement gain*). Last, the bandwidth's noise floor on synthetic rows of M whose truth is
-known.
+(:data:`VIEWS`), the same at IID and r = 1.0. Every cell runs judged
+(:meth:`fogl.experiments.settings.Settings.judged`): each elimination's two local models are
+scored on the test set (diagnosis only: the method never sees these numbers), and the
+elimination is judged by how much better its replacement's model is there than the eliminated
+robot's (the *replacement gain*). The cells are kept in the cell cache: those at the default
+views are the premise study's FOGL-FedAvg cells, run once. Last, the bandwidth's noise floor on
+synthetic rows of M whose truth is known.
 
 A task is ``(algorithm, r, views, seed)``.
 """
 
 from __future__ import annotations
 
-import contextlib
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from ..experiments.paper import RATIOS as TABLE_II_COLUMNS
-from ..experiments.run import build_run
 from ..experiments.settings import Settings
-from ..experiments.spec import CellSpec
-from ..federated.data import GraspData
-from ..federated.evaluation import correct_from_outputs, many_outputs
+from ..experiments.spec import CellResult, CellSpec
 from ..method import canonical_labels
-from ..method import fogl as fogl_method
 from ..method.clustering import choose_bandwidth, mean_shift_labels
 from ..method.fogl import cluster_agreement
 from ..reporting.intervals import Interval, mean_ci
@@ -47,37 +44,6 @@ def column_name(r: float) -> str:
     return dict(TABLE_II_COLUMNS)[float(r)]
 
 
-@contextlib.contextmanager
-def judged_step1(test: GraspData) -> Iterator[list[float]]:
-    """While open, FOGL's Step 1 also scores every round's local models on ``test`` and appends
-    each elimination's replacement gain (the replacement's test accuracy minus the eliminated
-    robot's, points) to the list it yields."""
-    gains: list[float] = []
-    base = fogl_method.CrossEvaluation
-
-    class Judged(base):
-        def before_aggregate(self, round_idx, global_state, updates):
-            n_rounds = len(self.rounds)
-            out = super().before_aggregate(round_idx, global_state, updates)
-            if len(self.rounds) == n_rounds:  # no round recorded (no reports arrived)
-                return out
-            acc = [
-                100.0 * float(correct_from_outputs(self.model, y, test).mean())
-                for y in many_outputs(self.model, [u.state for u in updates], test.inputs)
-            ]
-            index = {u.robot: n for n, u in enumerate(updates)}
-            for j, i in self.rounds[-1].eliminated.items():
-                if i >= 0 and i in index and j in index:
-                    gains.append(acc[index[i]] - acc[index[j]])
-            return out
-
-    fogl_method.CrossEvaluation = Judged  # run_step1 builds its hook from this name
-    try:
-        yield gains
-    finally:
-        fogl_method.CrossEvaluation = base
-
-
 def study_tasks(seeds: Sequence[int], default_views: int) -> list[tuple]:
     """Every run: each column at the default views, and IID and r = 1.0 at every other number
     of views."""
@@ -87,14 +53,10 @@ def study_tasks(seeds: Sequence[int], default_views: int) -> list[tuple]:
     return tasks
 
 
-def run_task(context: StudyContext, task: tuple) -> dict:
-    """One FOGL cell with ``fogl.views`` set, its eliminations judged on the test set."""
-    algorithm, r, views, seed = task
-    settings = context.settings({"fogl.views": views})
-    run = build_run(CellSpec(algorithm, r, variant="fogl", seed=seed), settings, context.data)
-    with judged_step1(run.env.test) as gains:
-        res = run.execute()
+def mechanism(res: CellResult) -> dict:
+    """What a judged FOGL cell's record says of its mechanism (its accuracy left out)."""
     f = res.fogl
+    gains = [g for s in f["step1"] for g in s.get("replacement_gain", [])]
     return {
         "step1_rounds": f["step1_rounds"],
         "by_rule": f["step1_by_rule"],
@@ -105,9 +67,19 @@ def run_task(context: StudyContext, task: tuple) -> dict:
         "clusters": len(f["clusters"]),
         "cluster_sizes": [len(c) for c in f["clusters"]],
         **cluster_agreement(f["clusters"], f["dominant_categories"]),
-        "replacement_gain": list(gains),
+        "replacement_gain": gains,
         "seconds": res.seconds,
     }
+
+
+def run_task(context: StudyContext, task: tuple) -> dict:
+    """One judged FOGL cell with ``fogl.views`` set (its settings otherwise the context's), from
+    the cell cache where it ran before."""
+    algorithm, r, views, seed = task
+    if not context.settings().fogl.judge_eliminations:
+        raise ValueError("the mechanism reads judged cells: build the context with judged=True")
+    spec = CellSpec(algorithm, r, variant="fogl", seed=seed)
+    return mechanism(context.cell(spec, {"fogl.views": views}))
 
 
 def floor_calibration(multipliers=(1.0, 1.5, 2.0, 2.5, 3.0), draws=10) -> list[str]:
@@ -229,8 +201,9 @@ def report(
         "",
         f"Command: `{COMMAND}` ({len(results)} runs; {minutes:.0f} min on {machine}).",
         "",
-        "On the tables' benchmark (`data/prepared/`, the prepare stage's output): Table II's "
-        "FOGL-FedAvg cells (no server data), default params otherwise: "
+        "On the tables' benchmark at the study budget (`data/prepared/study/`, the prepare "
+        f"stage's output; {settings.budget_now.text()}): Table II's FOGL-FedAvg cells (no server "
+        "data), default params otherwise: "
         f"beta = {f.beta:g}, gamma = {f.gamma}, Step-1 cap {f.step1_max_rounds} of "
         f"{settings.rounds} rounds, bandwidth estimated with a noise floor of "
         f"{f.bandwidth_noise_floor:g} x the measurement-noise distance, {default_views} views. "

@@ -1,42 +1,35 @@
 """Stage `calibration_prepare` (studies/dvc.yaml): the calibration draw prepared as the prepare
-stage prepares the tables' benchmark (Table I recategorisation, crops, working resolution).
+stage prepares the tables' benchmark (Table I recategorisation, crops), once per budget at its
+working resolution.
 
-Reads: data.category_map, prepare.*
-Writes: data/calibration/prepared/cornell/, data/calibration/prepared/cornell-heldout/
+Reads: data.category_map, data.jacquard_depth, prepare.*, study_budget.size_px,
+sweep_budget.size_px
+Writes: data/calibration/prepared/<study|sweep>/cornell/, .../cornell-heldout/, .../jacquard/
 """
 
-from pathlib import Path
-
 from fogl.cli import progress, run
-from fogl.config import HELDOUT_FOLDER, Params, PrepareConfig, category_map
-from fogl.data.categories import OTHERS
-from fogl.data.prepare import prepare_cornell_folder, write_prepared_folder
-
-RAW = Path("data/calibration/raw/synthetic-cornell")
-CORNELL_OUT = Path("data/calibration/prepared/cornell")
-HELDOUT_OUT = Path("data/calibration/prepared/cornell-heldout")
+from fogl.config import BUDGETS, DataConfig, Params, PrepareConfig, calibration_data
+from fogl.data.prepare import prepare_datasets
+from fogl.data.prepared import CALIBRATION_PREPARED, PreparedRoot
 
 
-def read_params(p: Params) -> tuple[Path | None, PrepareConfig]:
-    return category_map(p), PrepareConfig.from_params(p)
+def read_params(p: Params) -> tuple[DataConfig, dict[str, PrepareConfig]]:
+    return calibration_data(p), {b: PrepareConfig.from_params(p, b) for b in BUDGETS}
 
 
 def main() -> None:
-    mapping, cfg = read_params(Params.load())
-    for source, out, skip in (
-        (RAW, CORNELL_OUT, ()),
-        (RAW / HELDOUT_FOLDER, HELDOUT_OUT, OTHERS),  # scored with test images: no "others"
-    ):
-        prepared = prepare_cornell_folder(
-            source,
-            cfg.cornell_crop_px,
-            cfg.size_px,
-            mapping,
-            progress(f"prepare {source.name}", "img"),
-            skip_categories=skip,
+    data, configs = read_params(Params.load())
+    for budget, cfg in configs.items():
+        root = PreparedRoot.of_budget(budget, CALIBRATION_PREPARED)
+        cornell, heldout, jacquard = prepare_datasets(
+            data, cfg, root.cornell, root.heldout, root.jacquard, progress
         )
-        write_prepared_folder(out, prepared, source, cfg.cornell_crop_px, cfg.size_px)
-        print(f"calibration_prepare: {len(prepared['rgb'])} images at {cfg.size_px} px in {out}")
+        n_heldout = 0 if heldout is None else len(heldout["rgb"])
+        print(
+            f"calibration_prepare: {budget} budget: {len(cornell['rgb'])} Cornell images, "
+            f"{n_heldout} held-out views and {len(jacquard['rgb'])} Jacquard scenes at "
+            f"{cfg.size_px} px in {root.path}"
+        )
 
 
 if __name__ == "__main__":
