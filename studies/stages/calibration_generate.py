@@ -10,19 +10,8 @@ data/calibration/raw/synthetic-jacquard/
 """
 
 from fogl.cli import progress, run
-from fogl.config import (
-    CALIBRATION_RAW,
-    HELDOUT_FOLDER,
-    GenerateConfig,
-    Params,
-    calibration_seed,
-)
-from fogl.data.synthetic import (
-    write_synthetic_cornell,
-    write_synthetic_heldout,
-    write_synthetic_jacquard,
-)
-from fogl.io import atomic_dir
+from fogl.config import CALIBRATION_RAW, GenerateConfig, Params, calibration_seed
+from fogl.data.synthetic.draw import write_draw
 
 CORNELL_OUT = CALIBRATION_RAW / "synthetic-cornell"
 JACQUARD_OUT = CALIBRATION_RAW / "synthetic-jacquard"
@@ -34,35 +23,10 @@ def read_params(p: Params) -> GenerateConfig:
 
 def main() -> None:
     cfg = read_params(Params.load())
-    with atomic_dir(CORNELL_OUT) as tmp:
-        plans = write_synthetic_cornell(
-            tmp,
-            cfg.seed,
-            cfg.cornell_views_per_object,
-            cfg.workers,
-            progress("render cornell", "img"),
-        )
-        heldout = write_synthetic_heldout(
-            tmp / HELDOUT_FOLDER,
-            cfg.seed,
-            cfg.cornell_views_per_object,
-            cfg.heldout_views_per_object,
-            cfg.workers,
-            progress("render held-out views", "img"),
-        )
-    with atomic_dir(JACQUARD_OUT) as tmp:
-        n_jacquard = write_synthetic_jacquard(
-            tmp,
-            cfg.seed,
-            cfg.jacquard_objects,
-            cfg.jacquard_scenes_per_object,
-            cfg.workers,
-            progress("render jacquard", "img"),
-            cfg.jacquard_size_px,
-        )
+    n = write_draw(cfg, CORNELL_OUT, JACQUARD_OUT, progress)
     print(
-        f"calibration_generate: generator seed {cfg.seed}: {len(plans)} Cornell-layout images, "
-        f"{len(heldout)} held-out views and {n_jacquard} Jacquard-layout scenes"
+        f"calibration_generate: generator seed {cfg.seed}: {n['cornell']} Cornell-layout "
+        f"images, {n['heldout']} held-out views and {n['jacquard']} Jacquard-layout scenes"
     )
 
 
