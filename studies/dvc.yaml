@@ -122,10 +122,13 @@ stages:
       - fogl/reporting/figures.py
       - fogl/reporting/intervals.py
       - fogl/reporting/measurement.py
+      - fogl/reporting/paper_tables.csv
+      - fogl/reporting/tables.py
       - fogl/studies/__init__.py
       - fogl/studies/budgets.py
       - fogl/studies/calibration.py
       - fogl/studies/common.py
+      - fogl/studies/premise.py
       - studies/stages/calibration.py
       - results/validated.txt
       - data/calibration/prepared/study/cornell
@@ -285,9 +288,84 @@ stages:
       - reports/backbone_budget.json:
           cache: false
 
+  # ---------------------------------------------------------------- a result: the premise
+  # The paper's central question at the study budget, on the tables' benchmark (dvc.yaml's
+  # prepare stage's output): FedAvg and FOGL-FedAvg over r, the pre-registered claims F1-F3.
+  premise:
+    wdir: ..
+    cmd: python studies/stages/premise.py
+    deps:
+      - fogl/__init__.py
+      - fogl/cli.py
+      - fogl/compute.py
+      - fogl/config.py
+      - fogl/data/__init__.py
+      - fogl/data/augment.py
+      - fogl/data/categories.py
+      - fogl/data/cornell_objects.csv
+      - fogl/data/partition.py
+      - fogl/data/prepared.py
+      - fogl/data/views.py
+      - fogl/errors.py
+      - fogl/experiments/__init__.py
+      - fogl/experiments/cache.py
+      - fogl/experiments/paper.py
+      - fogl/experiments/pool.py
+      - fogl/experiments/run.py
+      - fogl/experiments/settings.py
+      - fogl/experiments/spec.py
+      - fogl/federated
+      - fogl/grasp
+      - fogl/io.py
+      - fogl/method
+      - fogl/models/__init__.py
+      - fogl/models/base.py
+      - fogl/models/grconvnet.py
+      - fogl/models/registry.py
+      - fogl/models/regressors.py
+      - fogl/network.py
+      - fogl/reporting/__init__.py
+      - fogl/reporting/claims.py
+      - fogl/reporting/figures.py
+      - fogl/reporting/intervals.py
+      - fogl/reporting/measurement.py
+      - fogl/reporting/paper_tables.csv
+      - fogl/reporting/tables.py
+      - fogl/studies/__init__.py
+      - fogl/studies/common.py
+      - fogl/studies/premise.py
+      - fogl/tracking.py
+      - studies/stages/premise.py
+      - results/validated.txt
+      - data/prepared/study/cornell
+      - data/prepared/study/cornell-heldout
+    params:
+      - study_budget
+      - partition
+      - model
+      - train
+      - regressors
+      - fedprox
+      - distill
+      - server
+      - fogl
+      - pretrain
+      - compute
+      - tracking.mlflow
+      - tracking.uri
+    outs:
+      - reports/premise.md:
+          cache: false
+      - reports/premise.json:
+          cache: false
+      - reports/figures/premise.png:
+          cache: false
+
   # ---------------------------------------------------------------- a result: FOGL's mechanism
   # What FOGL's Step 1 and Step 2 did in Table II's FOGL-FedAvg cells. It reports a result, not
-  # a calibration, so it runs on the tables' benchmark (dvc.yaml's prepare stage's output).
+  # a calibration, so it runs on the tables' benchmark (dvc.yaml's prepare stage's output); its
+  # cells at the default views are the premise study's (the dep on reports/premise.json orders
+  # the two, so the cell cache runs them once).
   fogl_mechanism:
     wdir: ..
     cmd: python studies/stages/fogl_mechanism.py
@@ -330,6 +408,7 @@ stages:
       - results/validated.txt
       - data/prepared/study/cornell
       - data/prepared/study/cornell-heldout
+      - reports/premise.json
     params:
       - study_budget
       - partition

@@ -65,6 +65,8 @@ from ..reporting.intervals import (
     Interval,
     Sample,
     Within,
+    detectable_effect,
+    detectable_margin,
     mean_ci,
     min_effect,
     t_critical,
@@ -637,6 +639,43 @@ def _power_lines(aa: dict, n_seeds: int) -> list[str]:
     return lines
 
 
+def _premise_power_lines(sd: float, candidates: dict | None) -> list[str]:
+    """What the premise study's seeds detect at this A/A spread (its family of three), and how
+    many seeds its 75 minutes allow at the chosen study budget."""
+    from .budgets import study_seeds
+    from .premise import FAMILY, SLOPE_FACTOR
+
+    m = len(FAMILY)
+    allowed = None if candidates is None else study_seeds(candidates)
+    lines = [
+        f"**The premise study's seeds.** Its family has m = {m} claims (F1-F3, "
+        "`fogl.studies.premise`). The smallest true effect n seeds detect with 80 % power at "
+        f"the pooled A/A spread above ({_num(sd)} points) in the two-sided test at 0.05, and "
+        f"at 0.05 / {m} (Holm's strictest step); a slope over the five columns spreads "
+        f"{SLOPE_FACTOR:.2f} times as much; F3's equivalence margin at a true 0 beside."
+        + (
+            ""
+            if allowed is None
+            else f" At the chosen study budget the 75 minutes allow {allowed['allowed']} seeds "
+            f"({allowed['per_seed']:.1f} min a seed); the study runs over "
+            f"{allowed['seeds']} (at least {allowed['fewest']})."
+        ),
+        "",
+        "| seeds n | difference: per claim / Holm (points) | slope: per claim / Holm "
+        "(points per unit r) | F3 margin (points) |",
+        "|---|---|---|---|",
+    ]
+    for n in POWER_SEEDS:
+        d = [
+            detectable_effect(sd * k, n, a) for k in (1.0, SLOPE_FACTOR) for a in (ALPHA, ALPHA / m)
+        ]
+        lines.append(
+            f"| {n} | {_num(d[0])} / {_num(d[1])} | {_num(d[2])} / {_num(d[3])} | "
+            f"{_num(detectable_margin(sd, n))} |"
+        )
+    return lines
+
+
 def _num(x: float | None) -> str:
     return "-" if x is None or not math.isfinite(x) else f"{x:.2f}"
 
@@ -859,6 +898,7 @@ def write_report(
         lines.append(f"| {c} | {interval_text(mean_ci(p['per_category'][c] for p in per_seed))} |")
     aa = aa_summary(per_seed)
     lines += [""] + _power_lines(aa, len(seeds))
+    lines += [""] + _premise_power_lines(aa["pooled_sd"], candidates)
     if candidates is not None:
         from .budgets import render
 
