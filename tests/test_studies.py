@@ -180,6 +180,10 @@ def test_the_mechanism_runs_every_column_at_the_default_views():
     assert len(tasks) == len(set(tasks))
     # a default outside the compared views is run at every column too, the rest as before
     assert {k for (*_, k, _) in fogl_mechanism.study_tasks(seeds, 3)} == {1, 2, 3, 4, 8}
+    # with more seeds the other views run over the first three only
+    five = fogl_mechanism.study_tasks((0, 1, 2, 3, 4), 4)
+    assert {s for (_, _, k, s) in five if k == 4} == {0, 1, 2, 3, 4}
+    assert {s for (_, _, k, s) in five if k != 4} == {0, 1, 2}
 
 
 def test_a_judged_run_reports_clusters_ari_and_eliminations():

@@ -38,18 +38,24 @@ ALGORITHMS = ("fedavg",)
 RATIOS = tuple(r for r, _ in TABLE_II_COLUMNS)  # Table II's columns, at the default views
 VIEWS = (1, 2, 4, 8)  # the views compared, at IID and r = 1.0 (the default's always among them)
 VIEWS_RATIOS = (0.0, 1.0)
+VIEWS_SEEDS = 3  # the views are compared over the first three seeds (the study fits an hour)
 
 
 def column_name(r: float) -> str:
     return dict(TABLE_II_COLUMNS)[float(r)]
 
 
+def view_seeds(seeds: Sequence[int]) -> list[int]:
+    """The seeds every number of views is compared over: the first :data:`VIEWS_SEEDS`."""
+    return list(seeds)[:VIEWS_SEEDS]
+
+
 def study_tasks(seeds: Sequence[int], default_views: int) -> list[tuple]:
-    """Every run: each column at the default views, and IID and r = 1.0 at every other number
-    of views."""
+    """Every run: each column at the default views over every seed, and IID and r = 1.0 at every
+    other number of views over :func:`view_seeds`."""
     tasks = [(a, r, default_views, s) for a in ALGORITHMS for r in RATIOS for s in seeds]
     for k in sorted(set(VIEWS) - {default_views}):
-        tasks += [(a, r, k, s) for a in ALGORITHMS for r in VIEWS_RATIOS for s in seeds]
+        tasks += [(a, r, k, s) for a in ALGORITHMS for r in VIEWS_RATIOS for s in view_seeds(seeds)]
     return tasks
 
 
@@ -158,9 +164,10 @@ def column_summary(runs: list[dict]) -> dict:
     }
 
 
-def pooled_rows(results: dict, views: list[int]) -> list[str]:
-    """Per number of views, every elimination of every cell and seed at IID and r = 1.0: how
-    many, and the share whose replacement scores lower on the test set (± its 95% interval)."""
+def pooled_rows(results: dict, views: list[int], seeds: Sequence[int]) -> list[str]:
+    """Per number of views, every elimination of every cell at IID and r = 1.0 over ``seeds``:
+    how many, and the share whose replacement scores lower on the test set (± its 95%
+    interval)."""
     lines = [
         "Pooled over the cells and seeds above, per number of views:",
         "",
@@ -170,8 +177,8 @@ def pooled_rows(results: dict, views: list[int]) -> list[str]:
     for k in views:
         gains = [
             g
-            for (_, r, v, _), res in results.items()
-            if v == k and r in VIEWS_RATIOS
+            for (_, r, v, s), res in results.items()
+            if v == k and r in VIEWS_RATIOS and s in seeds
             for g in res["replacement_gain"]
         ]
         worse = mean_ci(100.0 * (g < 0) for g in gains)
@@ -241,8 +248,10 @@ def report(
         "",
         "## Against the number of views, at IID and r = 1.0",
         "",
-        "*Replacement gain*: test-set accuracy of the replacement's local model minus the "
-        "eliminated robot's, over all eliminations of all rounds and seeds (their mean ± 95% "
+        f"Over seeds {view_seeds(seeds)}, the first {VIEWS_SEEDS} (every number of views on the "
+        "same seeds). *Replacement gain*: test-set accuracy of the replacement's local model "
+        "minus the eliminated robot's, over all eliminations of all rounds and seeds (their "
+        "mean ± 95% "
         "interval); *replacements worse*: the share of eliminations whose replacement scores "
         "lower on the test set. *Step-1 lengths*: one per seed; *by rule*: runs whose Step 1 "
         "the stopping rule ended (the others the cap).",
@@ -255,14 +264,14 @@ def report(
     for k in views:
         for a in ALGORITHMS:
             for r in VIEWS_RATIOS:
-                runs = [results[(a, r, k, s)] for s in seeds]
+                runs = [results[(a, r, k, s)] for s in view_seeds(seeds)]
                 mark = " (default)" if k == default_views else ""
                 lines.append(
                     f"| {k}{mark} | fogl-{a} {column_name(r)} | "
                     + " | ".join(summary_row(runs))
                     + " |"
                 )
-    lines += [""] + pooled_rows(results, views) + [""] + floor_calibration()
+    lines += [""] + pooled_rows(results, views, view_seeds(seeds)) + [""] + floor_calibration()
     text = "\n".join(lines) + "\n"
     raw = {
         f"{a}|{column_name(r)}|views={k}|seed={s}": v for (a, r, k, s), v in sorted(results.items())
