@@ -260,3 +260,18 @@ def test_the_mechanism_report_has_every_column(tmp_path):
     assert record["columns"]["fedavg|r=1.0"]["eliminated"]["mean"] == 5
     assert np.isclose(record["columns"]["fedavg|IID"]["ari_home_office"]["mean"], 0.5)
     assert "## The bandwidth's noise floor on synthetic rows" in text
+
+
+def test_judged_images_are_a_fixed_seeded_subset_of_the_test_set():
+    import torch
+
+    from fogl.federated.data import GraspData
+
+    n = fogl_method.JUDGE_IMAGES + 100
+    test = GraspData(torch.zeros(n, 4, 2, 2), np.zeros((n, 1, 4, 2)), np.arange(n))
+    a, b = fogl_method.judged_images(test, 0), fogl_method.judged_images(test, 0)
+    assert len(a) == fogl_method.JUDGE_IMAGES and list(a.rows) == list(b.rows)
+    assert len(set(a.rows.tolist())) == len(a) and list(a.rows) == sorted(a.rows)
+    assert list(fogl_method.judged_images(test, 1).rows) != list(a.rows)
+    small = test.subset(np.arange(10))
+    assert fogl_method.judged_images(small, 0) is small

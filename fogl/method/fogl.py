@@ -29,6 +29,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from ..federated.algorithms import Strategy
+from ..federated.data import GraspData
 from ..federated.environment import Environment, Schedule
 from ..federated.evaluation import correct_from_outputs, ensemble_accuracy, many_outputs
 from ..federated.loop import RoundHook, RoundRecord, federated_round, run_rounds
@@ -39,7 +40,11 @@ from .elimination import eliminate
 
 # Bytes per reported accuracy (float32) in a robot's evaluation report.
 ACCURACY_BYTES = 4
-_STREAM_TOKENS, _STREAM_CHUNKS = 501, 502
+_STREAM_TOKENS, _STREAM_CHUNKS, _STREAM_JUDGE = 501, 502, 503
+# a judged run scores each elimination's two models on this many test images (fixed, seeded): a
+# Step-1 round judges up to all 20 local models, and the whole test set would cost more than the
+# round's training
+JUDGE_IMAGES = 256
 ENSEMBLE_WEIGHTS = ("uniform", "size")
 LIGHT_ELIMINATION = ("auxiliary", "none")  # FOGL-l: the auxiliary rule eliminates, or nothing does
 
@@ -62,7 +67,7 @@ class FoglConfig:
     ensemble: str  # uniform | size (weights = cluster training images)
     light: bool = False  # FOGL-l: no cross-evaluation, auxiliary profile only (set by the variant)
     # diagnosis only (a study sets it; the method never reads what it measures): score both
-    # models of every Step-1 elimination on the test set (Step1Round.replacement_gain)
+    # models of every Step-1 elimination on JUDGE_IMAGES test images (Step1Round.replacement_gain)
     judge_eliminations: bool = False
 
 
@@ -80,7 +85,7 @@ class Step1Round:
     slots: list = field(default_factory=list)  # cluster of each robot's slot (slot_labels)
     absent: list = field(default_factory=list)  # robots whose update or report did not arrive
     # judged runs only: per elimination with a replacement (in ``eliminated``'s order), the
-    # replacement's model's test accuracy minus the eliminated robot's (points)
+    # replacement's model's accuracy minus the eliminated robot's on the judged test images
     replacement_gain: list = field(default_factory=list)
 
 
@@ -115,6 +120,15 @@ class StabilityRule:
         return len(self.seen) + self.skipped >= self.max_rounds
 
 
+def judged_images(test: GraspData, seed: int) -> GraspData:
+    """The test images a judged run scores eliminations on: :data:`JUDGE_IMAGES` of them, drawn
+    once from the run's seed (all of them where there are fewer)."""
+    if len(test) <= JUDGE_IMAGES:
+        return test
+    rng = np.random.default_rng(np.random.SeedSequence([seed, _STREAM_JUDGE]))
+    return test.subset(np.sort(rng.choice(len(test), JUDGE_IMAGES, replace=False)))
+
+
 def slot_labels(labels: Sequence[int], eliminated: dict[int, int]) -> tuple[int, ...]:
     """The clustering as a label per robot's slot: an eliminated robot's slot aggregates its
     replacement's model, so it takes the replacement's cluster (followed along a chain of
@@ -145,7 +159,7 @@ class CrossEvaluation(RoundHook):
             env.server.seed,
         )
         self.aux_eval = aux_eval
-        self.judge = env.test if cfg.judge_eliminations else None
+        self.judge = judged_images(env.test, self.seed) if cfg.judge_eliminations else None
         self.fleet = env.fleet
         self.rounds: list[Step1Round] = []
         self.stability = StabilityRule(cfg.gamma, cfg.step1_max_rounds)
@@ -201,9 +215,9 @@ class CrossEvaluation(RoundHook):
     def replacement_gains(
         self, updates: Sequence[LocalUpdate], eliminated: dict[int, int]
     ) -> list[float]:
-        """Each elimination's replacement's test accuracy minus the eliminated robot's model's
-        (points), for the eliminations with a replacement, in ``eliminated``'s order; every
-        model involved scored once."""
+        """Each elimination's replacement's accuracy minus the eliminated robot's model's on the
+        judged test images (points), for the eliminations with a replacement, in
+        ``eliminated``'s order; every model involved scored once."""
         pairs = [(j, i) for j, i in eliminated.items() if i >= 0]
         scored = sorted({k for pair in pairs for k in pair})
         outputs = many_outputs(self.model, [updates[k].state for k in scored], self.judge.inputs)
