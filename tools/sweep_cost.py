@@ -15,8 +15,8 @@ computes once per (initial model, seed) and reuses, is timed apart (the same cel
 process) and counted once per worker. The tables' wall time is the seeds' compute over the
 workers (the cell stages keep every worker busy).
 
-The study budget: FedAvg at IID and r = 1.0, FOGL-FedAvg at every r of Table II and the Oracle are
-timed; a FedAvg cell at 0 < r < 1 costs the mean of the two timed, an A/A replica its column's
+The study budget: FedAvg at IID and r = 1.0, FOGL-FedAvg at every r of Table II (judged, as the
+premise study runs it) and the Oracle are timed; a FedAvg cell at 0 < r < 1 costs the mean of the two timed, an A/A replica its column's
 FedAvg cell. The premise study is, per seed of the study budget, FedAvg and FOGL-FedAvg at every
 r, the two A/A replicas and the Oracle; the focus experiment (at its default r) the base algorithm
 and FOGL, the seeds side by side. The data stages are an allowance measured on a clean clone.
@@ -63,11 +63,12 @@ def kind(spec) -> tuple:
     return (spec.method, spec.variant, spec.scenario, spec.backbone, spec.init, spec.replica)
 
 
-def _init(params_path: str, overrides: dict, prepared: str, budget: str) -> None:
+def _init(params_path: str, overrides: dict, prepared: str, budget: str, judged: bool) -> None:
     import torch
 
     torch.set_num_threads(1)
-    _W["settings"] = Settings.load(params_path, overrides, budget=budget)
+    settings = Settings.load(params_path, overrides, budget=budget)
+    _W["settings"] = settings.judged() if judged else settings
     _W["data"] = Datasets.load(*PreparedRoot(Path(prepared)).folders)
 
 
@@ -146,12 +147,15 @@ def parse_sets(pairs: list[str]) -> dict:
     return out
 
 
-def _time(specs, p: Params, overrides: dict, budget: str, workers: int, tmp: Path) -> dict:
-    """``{spec: (first run s, second run s or None)}`` at ``budget`` on the calibration draw."""
+def _time(
+    specs, p: Params, overrides: dict, budget: str, workers: int, tmp: Path, judged: bool = False
+) -> dict:
+    """``{spec: (first run s, second run s or None)}`` at ``budget`` on the calibration draw
+    (``judged``: FOGL's eliminations judged, as the premise study runs them)."""
     committed = PreparedRoot.of_budget(budget, CALIBRATION_PREPARED).path
     cfg = PrepareConfig.from_params(p, budget)
     prepared = prepared_at_size(committed, calibration_data(p), cfg, tmp / budget)
-    args = (str(ROOT / "params.yaml"), overrides, str(prepared), budget)
+    args = (str(ROOT / "params.yaml"), overrides, str(prepared), budget, judged)
     return study_results(_task, specs, workers, _init, args, f"{budget} cells")
 
 
@@ -182,8 +186,9 @@ def time_sweep(p: Params, overrides: dict, workers: int, tmp: Path) -> dict:
 
 
 def time_study(p: Params, overrides: dict, workers: int, tmp: Path) -> dict:
-    """The study budget's cells: each one's time (seed 0)."""
-    times = _time(list(STUDY_CELLS), p, overrides, "study", workers, tmp)
+    """The study budget's cells: each one's time (seed 0), the FOGL cells judged as the premise
+    study's are (the focus experiment's, not judged, cost a little less)."""
+    times = _time(list(STUDY_CELLS), p, overrides, "study", workers, tmp, judged=True)
     seconds = {s.label: times[s][0] for s in STUDY_CELLS}
     return {
         "seconds": seconds,
