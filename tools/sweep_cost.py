@@ -16,10 +16,11 @@ process) and counted once per worker. The tables' wall time is the seeds' comput
 workers (the cell stages keep every worker busy).
 
 The study budget: FedAvg at IID and r = 1.0, FOGL-FedAvg at every r of Table II (judged, as the
-premise study runs it) and the Oracle are timed; a FedAvg cell at 0 < r < 1 costs the mean of the two timed, an A/A replica its column's
-FedAvg cell. The premise study is, per seed of the study budget, FedAvg and FOGL-FedAvg at every
-r, the two A/A replicas and the Oracle; the focus experiment (at its default r) the base algorithm
-and FOGL, the seeds side by side. The data stages are an allowance measured on a clean clone.
+premise study runs it) and the Oracle are timed; a FedAvg cell at 0 < r < 1 costs the mean of the
+two timed, an A/A replica its column's FedAvg cell. The premise study is, per seed of the study
+budget, FedAvg and FOGL-FedAvg at every r, the two A/A replicas and the Oracle; the focus
+experiment (at its default r) the base algorithm and FOGL, the seeds side by side. The data
+stages are an allowance measured on a clean clone.
 
 It reports times only, never an accuracy: a budget can be weighed with it while the benchmark is
 calibrated without showing any method's result. It runs on the calibration draw (every kind of
