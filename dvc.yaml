@@ -541,6 +541,8 @@ stages:
       - results/cells/table6
     params:
       - sweep_budget
+      - model
+      - regressors
     outs:
       - reports/tables:
           cache: false

@@ -2,9 +2,9 @@
 the side-by-side with the paper (values and qualitative claims), every entry the mean over the
 seeds with its 95% interval and every claim a verdict on a paired interval.
 
-Reads: sweep_budget; results/cells/*/cells.json   Writes: reports/tables/table{2..6}.{md,csv,tex},
-reports/tables/paper_vs_ours.md, reports/tables/claims.{json,md}, reports/tables/fogl_summary.md,
-reports/tables/learning_curves.png
+Reads: sweep_budget, model, regressors (Table VI's caption); results/cells/*/cells.json
+Writes: reports/tables/table{2..6}.{md,csv,tex}, reports/tables/paper_vs_ours.md,
+reports/tables/claims.{json,md}, reports/tables/fogl_summary.md, reports/tables/learning_curves.png
 
 The claims read each seed's tables, and the A/A replicas (FedAvg with only the robots' training
 stream redrawn) at ``(2, AA_ROW, column)``; a seed in which an entry a claim reads did not train
@@ -20,7 +20,9 @@ from fogl.cli import run
 from fogl.config import Budget, Params, sweep_budget
 from fogl.errors import DataError
 from fogl.experiments.paper import TABLES, sweep_groups
+from fogl.experiments.settings import model_config, regressor_schedule
 from fogl.io import atomic_dir, write_json
+from fogl.models import ModelConfig
 from fogl.reporting.claims import check_claims, render_claims, value_labels, verdict_note
 from fogl.reporting.summary import baseline_curves, fogl_summary
 from fogl.reporting.tables import (
@@ -28,6 +30,7 @@ from fogl.reporting.tables import (
     NOT_TRAINED_NOTE,
     any_untrained,
     load_paper,
+    regressors_caption,
     render_csv_rows,
     render_latex,
     render_markdown,
@@ -60,12 +63,13 @@ def load_cells(seeds: tuple[int, ...]) -> dict[str, list[dict]]:
     return cells
 
 
-def read_params(p) -> Budget:
-    return sweep_budget(p)
+def read_params(p) -> tuple[Budget, ModelConfig, dict]:
+    budget = sweep_budget(p)
+    return budget, model_config(p, budget.size_px), regressor_schedule(p)
 
 
 def main() -> None:
-    budget = read_params(Params.load())
+    budget, model, schedule = read_params(Params.load())
     seeds = budget.seeds
     cells = load_cells(seeds)
     accuracy = {label: [r["accuracy"] for r in runs] for label, runs in cells.items()}
@@ -84,8 +88,11 @@ def main() -> None:
         for table in TABLES:
             values = table_values(table, accuracy, untrained)
             failures = failures or any_untrained(values)
+            table_note = note
+            if table.number == 6:
+                table_note = f"{regressors_caption(model, schedule, budget.rounds)} {note}"
             (tmp / f"table{table.number}.md").write_text(
-                render_markdown(table, values, note, budget)
+                render_markdown(table, values, table_note, budget)
             )
             (tmp / f"table{table.number}.tex").write_text(render_latex(table, values))
             with (tmp / f"table{table.number}.csv").open("w", newline="") as f:

@@ -170,6 +170,17 @@ def test_claim_rows_state_the_statistic_and_the_papers_figure():
     assert {r["verdict"] for r in rows} == {"inconclusive"}  # one seed decides nothing
     aa = [r for r in rows if r["aa_check"]]
     assert [r["paper"] for r in aa] == [None, None] and all(r["holm_verdict"] is None for r in aa)
+    # and the rendered table shows no verdict from one seed, but says the claims need more
+    from fogl.reporting.claims import NO_VALUE, ONE_SEED, render_claims, verdict_note
+
+    text = "\n".join(render_claims(rows))
+    assert "| inconclusive |" not in text and text.count(ONE_SEED) == 2 * 22
+    assert text.count(NO_VALUE) == 2  # the paper has no A/A replica
+    assert "One seed: no claim is decided" in verdict_note(rows)
+    two = check_claims(paper, {0: paper, 1: paper})
+    assert ONE_SEED not in "\n".join(render_claims(two))
+    assert "| no spread measured |" in "\n".join(render_claims(two))  # the same value twice
+    assert "One seed" not in verdict_note(two)
 
 
 # ----------------------------------------------------------------------------- Holm

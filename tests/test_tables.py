@@ -1,11 +1,15 @@
 """Table layout, cell sharing, rendering, and the claim checks (known answers from the paper)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from fogl.experiments.paper import AA_CELLS, AA_ROW, TABLES, cell_for, sweep_groups
 from fogl.reporting.claims import check_claims
 from fogl.reporting.tables import load_paper, render_csv_rows, render_markdown, table_values
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def test_232_unique_cells_in_one_group_per_table():
@@ -226,3 +230,16 @@ def test_the_caption_states_the_budget_and_its_seeds():
     three = Budget("sweep", (0, 1, 2), 24, 6, 2, 0.75, 6)
     md = render_markdown(table, table_values(table, {}), budget=three)
     assert "learning rate x0.75 a round, seeds [0, 1, 2]" in md and "One seed" not in md
+
+
+def test_table_vi_states_the_regressors_budget_and_their_narrowing():
+    from fogl.experiments.settings import Settings
+    from fogl.reporting.tables import regressors_caption
+
+    s = Settings.load(ROOT / "params.yaml", budget="sweep")
+    schedule = {"epochs": s.regressor_train.epochs, "batch_size": s.regressor_train.batch_size}
+    text = regressors_caption(s.model, schedule, s.rounds)
+    assert f"the sweep budget's {s.rounds} rounds" in text
+    assert f"ResNet-50's bottleneck width {s.model.resnet50_width} (torchvision 64)" in text
+    assert f"AlexNet's hidden layers {s.model.alexnet_hidden} wide (4096)" in text
+    assert f"batch {s.regressor_train.batch_size}" in text

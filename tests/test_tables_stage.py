@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from fogl.experiments.paper import sweep_groups
 
@@ -48,15 +49,9 @@ def _record(spec, accuracy: float) -> dict:
 
 
 def _write(tmp_path: Path, accuracy, drop: tuple | None = None) -> None:
-    budget = {
-        "seeds": list(SEEDS),
-        "size_px": 32,
-        "rounds": 6,
-        "local_epochs": 2,
-        "lr_decay": 1.0,
-        "evaluate_every": 6,
-    }
-    (tmp_path / "params.yaml").write_text(json.dumps({"sweep_budget": budget}))
+    params = yaml.safe_load((ROOT / "params.yaml").read_text())
+    params["sweep_budget"]["seeds"] = list(SEEDS)
+    (tmp_path / "params.yaml").write_text(yaml.safe_dump(params))
     for group, specs in sweep_groups(SEEDS).items():
         out = tmp_path / "results" / "cells" / group
         out.mkdir(parents=True)

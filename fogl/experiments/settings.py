@@ -85,21 +85,9 @@ class Settings:
     def from_params(cls, p: Params, budget: str | Budget) -> Settings:
         """The settings at ``budget`` (its name, or the budget itself)."""
         b = budget if isinstance(budget, Budget) else Budget.from_params(p, budget)
-        m, t, a = p.section("model"), p.section("train"), p.section("train").section("augment")
-        g = p.section("regressors")
+        t, a = p.section("train"), p.section("train").section("augment")
         d, f = p.section("distill"), p.section("fogl")
-        model = ModelConfig(
-            name="grconvnet",  # the tables' backbone; for_backbone switches it
-            image_size=b.size_px,
-            channel_size=m.get("channel_size", int, low=1),
-            dropout=m.get("dropout", float, low=0.0, high=1.0, high_open=True),
-            alexnet_input_px=m.get("alexnet_input_px", int, low=63),
-            resnet50_input_px=m.get("resnet50_input_px", int, low=8),
-            alexnet_hidden=m.get("alexnet_hidden", int, low=1),
-            resnet50_width=m.get("resnet50_width", int, low=1),
-            quality_sigma_px=m.get("quality_sigma_px", float, low=0.0),
-            jaw_ratio=m.get("jaw_ratio", float, low=0.0, low_open=True),
-        )
+        model = model_config(p, b.size_px)
         augment = AugmentConfig(
             a.get("rotation_deg", float, low=0.0, high=180.0),
             a.get("zoom_min", float, low=0.0, low_open=True),
@@ -177,12 +165,35 @@ class Settings:
                 p.section("compute").get("device", str, choices=DEVICES), "compute.device"
             ).type,
             deterministic=p.section("compute").get("deterministic", bool),
-            regressor_train=replace(
-                train,
-                epochs=g.get("local_epochs", int, low=1),
-                batch_size=g.get("batch_size", int, low=2),
-            ),
+            regressor_train=replace(train, **regressor_schedule(p)),
         )
+
+
+def model_config(p: Params, image_size: int) -> ModelConfig:
+    """params.yaml's ``model`` section at ``image_size`` px: GR-ConvNet, the tables' backbone
+    (:meth:`Settings.for_backbone` switches it), and the regressors' sizes."""
+    m = p.section("model")
+    return ModelConfig(
+        name="grconvnet",
+        image_size=image_size,
+        channel_size=m.get("channel_size", int, low=1),
+        dropout=m.get("dropout", float, low=0.0, high=1.0, high_open=True),
+        alexnet_input_px=m.get("alexnet_input_px", int, low=63),
+        resnet50_input_px=m.get("resnet50_input_px", int, low=8),
+        alexnet_hidden=m.get("alexnet_hidden", int, low=1),
+        resnet50_width=m.get("resnet50_width", int, low=1),
+        quality_sigma_px=m.get("quality_sigma_px", float, low=0.0),
+        jaw_ratio=m.get("jaw_ratio", float, low=0.0, low_open=True),
+    )
+
+
+def regressor_schedule(p: Params) -> dict:
+    """Exp 5's AlexNet and ResNet-50's own local epochs and batch (``regressors``)."""
+    g = p.section("regressors")
+    return {
+        "epochs": g.get("local_epochs", int, low=1),
+        "batch_size": g.get("batch_size", int, low=2),
+    }
 
 
 def step1_cap(share: float, rounds: int) -> int:

@@ -611,7 +611,8 @@ def render_claims(claims: list[dict], level: int = 2) -> list[str]:
     for k, c in enumerate(family, 1):
         lines.append(
             f"| {k} | {c['claim']} | {c['statistic']} | {c['rule']} | {_num(c['paper'])} "
-            f"| {_ours(c)} | {_n(c)} | {c['verdict']} | {c['holm_verdict']} | {_effect(c)} |"
+            f"| {_ours(c)} | {_n(c)} | {_verdict(c, 'verdict')} | {_verdict(c, 'holm_verdict')} "
+            f"| {_effect(c)} |"
         )
     left = [
         f"- {k} ({c['id']}): seed {seed} left out: {why}"
@@ -628,11 +629,19 @@ def render_claims(claims: list[dict], level: int = 2) -> list[str]:
     ]
     for c in (c for c in claims if c["aa_check"]):
         lines.append(
-            f"| {c['claim']} | {c['statistic']} | {_ours(c)} | {_n(c)} | {c['verdict']} "
+            f"| {c['claim']} | {c['statistic']} | {_ours(c)} | {_n(c)} | {_verdict(c, 'verdict')} "
             f"| {_num(c['min_effect'])} |"
         )
         lines += [f"| | seed {s} left out: {why} | | | | |" for s, why in c["left_out"].items()]
     return lines
+
+
+ONE_SEED, NO_VALUE = "none: one seed", "none: no value"
+
+
+def _verdict(c: dict, key: str) -> str:
+    """A verdict as the table shows it: with fewer than two seeds there is none to show."""
+    return {0: NO_VALUE, 1: ONE_SEED}.get(c["n_seeds"], c[key])
 
 
 def verdict_note(claims: list[dict]) -> str:
@@ -641,6 +650,14 @@ def verdict_note(claims: list[dict]) -> str:
     m = len(family)
     ns = [c["n_seeds"] for c in family]
     n = max(set(ns), key=ns.count) if ns else 0
+    if ns and max(ns) == 1:
+        return (
+            f"**One seed: no claim is decided.** Each statistic above is a single value, with no "
+            "interval to test; its sign says nothing the seed's noise could not. The claims need "
+            "two or more seeds (`dvc exp run -S 'sweep_budget.seeds=[0,1,2]'`), and the Holm "
+            f"family of {m} claims many more at this budget's spread (the calibration report's "
+            "power table)."
+        )
     at_n = ""
     if n >= 2:
         at_n = (

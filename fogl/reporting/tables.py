@@ -113,6 +113,23 @@ def budget_caption(budget) -> str:
     return text
 
 
+REFERENCE_SIZES = {"alexnet_hidden": 4096, "resnet50_width": 64}  # torchvision's
+
+
+def regressors_caption(model, schedule: dict, rounds: int) -> str:
+    """Table VI's note: the budget and sizes AlexNet and ResNet-50 run at (``model``: a
+    :class:`fogl.models.ModelConfig`; ``schedule``: their ``epochs`` and ``batch_size``),
+    against torchvision's sizes."""
+    epochs = f"{schedule['epochs']} local epoch" + ("" if schedule["epochs"] == 1 else "s")
+    return (
+        f"AlexNet and ResNet-50 train the sweep budget's {rounds} rounds with {epochs} a round "
+        f"at batch {schedule['batch_size']}, on inputs resized to {model.alexnet_input_px} and "
+        f"{model.resnet50_input_px} px, narrowed to fit the hour: ResNet-50's bottleneck width "
+        f"{model.resnet50_width} (torchvision {REFERENCE_SIZES['resnet50_width']}), AlexNet's "
+        f"hidden layers {model.alexnet_hidden} wide ({REFERENCE_SIZES['alexnet_hidden']})."
+    )
+
+
 def render_markdown(table: Table, values, note: str = "", budget=None) -> str:
     """The table in Markdown; ``budget`` (a :class:`fogl.config.Budget`) captions it."""
     head = "| Algorithm | " + " | ".join(c.name for c in table.columns) + " |"
