@@ -61,6 +61,9 @@ def test_stage_times_come_from_the_running_stage_lines():
     assert stages[0][1] >= 0.3 and sum(s for _, s in stages) <= total
     text = report(["dvc", "repro"], rc, total, stages)
     assert "| `a` |" in text and "exit status 0" in text
+    # the machine and both budgets' seeds, as params.yaml held them
+    assert "cores" in text and "study budget:" in text and "sweep budget:" in text
+    assert "seeds [" in text
 
 
 def test_table_comparison_known_answer():

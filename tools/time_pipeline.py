@@ -9,8 +9,6 @@ includes DVC's own hashing and lock writing. The command's output is passed thro
 
 from __future__ import annotations
 
-import os
-import platform
 import re
 import subprocess
 import sys
@@ -45,11 +43,21 @@ def timed(cmd: list[str]) -> tuple[int, float, list[tuple[str, float]]]:
     return rc, total, [(name, s) for name, s in stages]
 
 
+def budgets_text() -> str:
+    """The budgets' seeds and schedules params.yaml held when the command ran."""
+    from fogl.config import BUDGETS, Budget, Params
+
+    p = Params.load(ROOT / "params.yaml")
+    return "; ".join(f"{b} budget: {Budget.from_params(p, b).text()}" for b in BUDGETS)
+
+
 def report(cmd: list[str], rc: int, total: float, stages: list[tuple[str, float]]) -> str:
+    from fogl.reporting.measurement import machine
+
     when = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
         f"`{' '.join(cmd)}` — **{total / 60:.1f} min** wall ({total:.0f} s), exit status {rc}, "
-        f"{when}, {os.cpu_count()} CPU cores, Python {platform.python_version()}.",
+        f"{when}, {machine()}. {budgets_text()}.",
         "",
     ]
     if stages:
