@@ -54,9 +54,10 @@ calibration:               # the studies on the calibration draw (studies/dvc.ya
                            # than generate.seed's (validate refuses the same seed), so they never
                            # train on or score the tables' images
   seeds: [0, 1, 2]         # fewer than the study budget's: the calibration fits an hour with three
-  short_rounds: 4          # leave-one-category-out and the transfer matrix (no target, twenty-odd
-                           # central models a seed) train this many of the study budget's rounds
-  object_folds: 5          # held-out-object split: the Cornell objects of every category with two
+  short_rounds: 1          # leave-one-category-out and the transfer matrix (no target, twenty-odd
+                           # central models a seed) train this many of the study budget's rounds,
+                           # so that the calibration fits an hour
+  object_folds: 3          # held-out-object split: the Cornell objects of every category with two
                            # or more objects dealt to this many folds, each object in one fold
 
 prepare:                   # at each budget's size_px
