@@ -33,7 +33,8 @@ RUN = {
     "sweep_budget.rounds": 2,
     "compute.torch_threads": 1,
 }
-LONGER = {**RUN, "sweep_budget.rounds": 5}  # for the killed SuperNode
+# for the killed SuperNode: Step 1 over 4 of 5 rounds, so that it can leave and rejoin in it
+LONGER = {**RUN, "sweep_budget.rounds": 5, "fogl.step1_max_share": 0.8}
 SPEC = CellSpec("fedavg", 1.0, "fogl")
 RUN_SECONDS = 600  # one deployed run, at most
 

@@ -6,6 +6,7 @@ import shutil
 
 import numpy as np
 import pytest
+import yaml
 
 from fogl.data.cornell import write_rectangles
 from fogl.grasp import grasps_to_rectangles
@@ -27,14 +28,15 @@ def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
     assert len(list((raw / "synthetic-jacquard").glob("*/*_RGB.png"))) == 1800
     # 6 new views of each of the 184 robot-category instances; the server's "others" get none
     assert len(list((raw / "synthetic-cornell" / "heldout").glob("*/pcd*r.png"))) == 1104
-    with (repo / "data" / "prepared" / "cornell-heldout" / "index.csv").open() as f:
+    with (repo / "data" / "prepared" / "sweep" / "cornell-heldout" / "index.csv").open() as f:
         held = {row["category"] for row in csv.DictReader(f)}
     assert len(held) == 20 and not held & {"home_others", "office_others"}
     table = (repo / "reports" / "recategorisation.md").read_text()
     assert "885 images" in table and "(paper" not in table  # Table I counts reproduced
     assert (repo / "reports" / "figures" / "synthetic_contact_sheet.png").stat().st_size > 10_000
     shards_dir = repo / "data" / "shards"
-    assert sorted(p.name for p in shards_dir.iterdir()) == ["seed-0", "seed-1", "seed-2"]
+    seeds = yaml.safe_load((repo / "params.yaml").read_text())["study_budget"]["seeds"]
+    assert sorted(p.name for p in shards_dir.iterdir()) == [f"seed-{s}" for s in seeds]  # focus
     shards = json.loads((shards_dir / "seed-0" / "shards.json").read_text())
     assert len(shards["robots"]) == 20 and len(shards["auxiliary"]) == 168
     other = json.loads((shards_dir / "seed-1" / "shards.json").read_text())
@@ -43,10 +45,10 @@ def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
         stats = list(csv.DictReader(f))
     assert all(float(s["dominant_share"]) == 1.0 for s in stats)  # default r = 1.0
     first = {f: f.read_bytes() for f in sorted(shards_dir.rglob("*")) if f.is_file()}
-    prepared = (repo / "data" / "prepared" / "cornell" / "rgb.npy").read_bytes()
+    prepared = (repo / "data" / "prepared" / "sweep" / "cornell" / "rgb.npy").read_bytes()
     run(["dvc", "repro", "--force", "prepare", "partition", "--single-item"], repo)
     assert {f: f.read_bytes() for f in sorted(shards_dir.rglob("*")) if f.is_file()} == first
-    assert (repo / "data" / "prepared" / "cornell" / "rgb.npy").read_bytes() == prepared
+    assert (repo / "data" / "prepared" / "sweep" / "cornell" / "rgb.npy").read_bytes() == prepared
 
 
 REAL_LAYOUT_NAMES = {"Mug": 10, "Razor": 10, "Scissors": 10, "Shoe": 10, "Stapler": 3}
@@ -98,7 +100,7 @@ def test_data_stages_on_a_real_cornell_layout_folder(tmp_path, fixtures):
     assert "cup&bowl 10 (paper 44)" in table and "others 3 (paper 133)" in table
     shards = json.loads((repo / "data" / "shards" / "seed-0" / "shards.json").read_text())
     assert len(shards["robots"]) == 4 and len(shards["auxiliary"]) == 3
-    meta = json.loads((repo / "data" / "prepared" / "jacquard" / "meta.json").read_text())
+    meta = json.loads((repo / "data" / "prepared" / "sweep" / "jacquard" / "meta.json").read_text())
     assert meta["images"] == 4  # the real Jacquard samples
 
 
