@@ -168,8 +168,8 @@ def main() -> None:
         "",
         f"One Ray task that does nothing on that cluster: {latency * 1000:.1f} ms one at a time "
         f"(submit and fetch), {throughput * 1000:.2f} ms each with 200 submitted at once. A "
-        "cell of the default budget takes tens of seconds to minutes "
-        "(reports/sweep_cost_24px.md), so neither is visible in a real sweep.",
+        "cell of either budget takes tens of seconds to minutes "
+        "(reports/sweep_cost.md), so neither is visible in a real sweep.",
         "",
         "`dvc exp run -S compute.backend=ray -S compute.ray_address=<the cluster>` of the whole "
         f"tiny pipeline from an empty cell cache ran {', '.join(f'`{r}`' for r in ran)}; of the "

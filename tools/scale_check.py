@@ -4,8 +4,8 @@ reports/scale_check.md. It weighs a budget before it is chosen, on the baseline 
 calibration may use, and never trains on or scores the tables' images.
 
     python tools/scale_check.py                  # every setting below, seed 0
-    python tools/scale_check.py --seeds 0 1 2 --only "24 px, 6 x 3" --only "32 px, 6 x 5" \
-        --out reports/scale_check_seeds.md
+    python tools/scale_check.py --seeds 0 1 2 --time-fogl --only "32 px, 10 x 8" \
+        --out reports/scale_check_study.md
 
 Each setting is a candidate budget (every key of the study budget set, and any shared params
 changed), run at the study budget; every cell is the library's own run_cell (the same code the
