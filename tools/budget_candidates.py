@@ -9,7 +9,9 @@ the rules).
 ``--study`` / ``--sweep``: tools/scale_check.py records (Oracle and FedAvg on the calibration
 draw, with each cell's time; a setting run in several records has its seeds pooled), the
 candidates for that role. ``--timed-sweep``: a tools/sweep_cost.py record whose tables' cells
-were timed (it scales to the sweep candidates by their FedAvg cell). ``--intel-fedavg``: a
+were timed, at the sweep candidate ``--timed-as`` names: it scales to every sweep candidate by
+that candidate's FedAvg cell over the named one's, both from the candidates' records (timed alike,
+so what else ran on the machine cancels in the ratio). ``--intel-fedavg``: a
 setting's FedAvg cell time (s) measured on the two-core Intel machine, which carries this
 machine's times there (1 where this is that machine).
 """
@@ -81,6 +83,7 @@ def main() -> None:
     ap.add_argument("--study", nargs="+", required=True, help="scale_check records (study)")
     ap.add_argument("--sweep", nargs="+", required=True, help="scale_check records (sweep)")
     ap.add_argument("--timed-sweep", required=True, help="a sweep_cost record")
+    ap.add_argument("--timed-as", required=True, help="the sweep candidate it timed")
     ap.add_argument("--intel-fedavg", required=True, help='"setting=seconds" on the Intel machine')
     ap.add_argument("--sweep-seeds", type=int, default=1, help="the sweep budget's seeds")
     ap.add_argument("--out", default=str(OUT))
@@ -88,13 +91,17 @@ def main() -> None:
     load = lambda paths: [json.loads(Path(p).read_text()) for p in paths]  # noqa: E731
     cands = pooled(load(args.study), "study") + pooled(load(args.sweep), "sweep")
     cost = json.loads(Path(args.timed_sweep).read_text())
-    fedavg = next(k for k in cost["sweep"]["kinds"] if k["cell"] == FEDAVG_KIND)
+    reference = next(c for c in cands if c["name"] == args.timed_as and c["role"] == "sweep")
     timed = {
+        "candidate": args.timed_as,
         "source": str(Path(args.timed_sweep).relative_to(ROOT))
         if Path(args.timed_sweep).resolve().is_relative_to(ROOT)
         else args.timed_sweep,
         "overrides": cost["overrides"],
-        "fedavg_seconds": fedavg["seconds"],
+        "fedavg_seconds": reference["seconds"]["fedavg"],
+        "fedavg_seconds_timed": next(
+            k for k in cost["sweep"]["kinds"] if k["cell"] == FEDAVG_KIND
+        )["seconds"],
         "seed_seconds": cost["sweep"]["seed_seconds"],
     }
     name, _, intel = args.intel_fedavg.rpartition("=")

@@ -102,8 +102,9 @@ def seeds_for(c: Candidate, factor: float) -> int:
 
 
 def tables_minutes(c: Candidate, timed: dict, factor: float, seeds: int) -> float:
-    """The five tables at ``c`` over ``seeds`` seeds: the timed sweep (``timed``: its FedAvg
-    cell's seconds and a seed's compute, both here) scaled by ``c``'s FedAvg cell."""
+    """The five tables at ``c`` over ``seeds`` seeds: the timed sweep's compute a seed
+    (``timed``) scaled by ``c``'s FedAvg cell over that of the candidate the sweep was timed at,
+    both as the candidates' records timed them."""
     scale = c.seconds["fedavg"] / timed["fedavg_seconds"]
     return factor * seeds * timed["seed_seconds"] * scale / WORKERS / 60
 
@@ -181,7 +182,8 @@ def render(record: dict) -> list[str]:
         f"premise study over {STUDY_SEEDS} seeds, estimated from the candidate's timed cells "
         "(FedAvg, FOGL-FedAvg at r = 1.0, time only, and the Oracle); *`dvc repro`*: the default "
         "pipeline with the candidate in its role and the other budget as chosen (the tables "
-        f"scaled from `{timed['source']}` by the FedAvg cell). Only baseline figures (Oracle, "
+        f"scaled from `{timed['source']}`, timed at {timed['candidate']}, by the ratio of the "
+        "FedAvg cells). Only baseline figures (Oracle, "
         "FedAvg, and the local Ensemble of the chosen one below) chose; no FOGL accuracy was "
         "read. The choice was fixed in "
         f"commit {record.get('fixed_in') or '(the commit that adds this record)'}.",
