@@ -75,6 +75,8 @@ SETTINGS = {
     "24 px, 24 x 5": budget(24, 24, 5),
     "32 px, 12 x 5": budget(32, 12, 5),
     "32 px, 8 x 10": budget(32, 8, 10),
+    "32 px, 8 x 8": budget(32, 8, 8),
+    "32 px, 6 x 10": budget(32, 6, 10),
     # sweep-budget candidates: what fits the five tables into the default `dvc repro`'s hour
     "24 px, 6 x 3": budget(24, 6, 3),
     "24 px, 4 x 3": budget(24, 4, 3),
