@@ -173,9 +173,9 @@ def main() -> None:
                 overrides=tuple({**overrides, "study_budget.evaluate_every": rounds}.items()),
                 heldout_dir=str(root / "cornell-heldout"),
             )
-            out = study_results(_task, longest_first(specs), workers, _init, (job,), name)
-            results = [out[s] for s in specs if s.variant == "none"]
-            timed = [out[s].seconds for s in specs if s.variant != "none"]
+            done = study_results(_task, longest_first(specs), workers, _init, (job,), name)
+            results = [done[s] for s in specs if s.variant == "none"]
+            timed = [done[s].seconds for s in specs if s.variant != "none"]
             rows.append((name, overrides, results, timed))
             print(
                 f"scale_check: {name}: "
@@ -186,6 +186,12 @@ def main() -> None:
                 + "".join(f", fogl-fedavg timed {t:.0f} s" for t in timed),
                 flush=True,
             )
+            write(rows, args, params)  # after every setting: a stopped run keeps the finished
+    print(f"scale_check: {len(rows)} settings; report {args.out}")
+
+
+def write(rows: list, args, params: Params) -> Path:
+    """The report and its JSON, of the settings finished so far (a stopped run keeps them)."""
     n_seeds = len(args.seeds)
     lines = [
         "# What a training budget buys the baselines (calibration draw)",
@@ -243,7 +249,7 @@ def main() -> None:
     out.with_suffix(".json").write_text(
         json.dumps({"machine": machine(), "settings": record}, indent=1) + "\n"
     )
-    print(f"scale_check: {len(rows)} settings; report {out}")
+    return out
 
 
 if __name__ == "__main__":
