@@ -8,7 +8,9 @@ the rules).
 
 ``--study`` / ``--sweep``: tools/scale_check.py records (Oracle and FedAvg on the calibration
 draw, with each cell's time; a setting run in several records has its seeds pooled), the
-candidates for that role. ``--timed-sweep``: a tools/sweep_cost.py record whose tables' cells
+candidates for that role. ``--timing``: scale_check records run with nothing else on the machine;
+a setting they hold takes its cells' times from them alone (the accuracies stay the pooled
+records'). ``--timed-sweep``: a tools/sweep_cost.py record whose tables' cells
 were timed, at the sweep candidate ``--timed-as`` names: it scales to every sweep candidate by
 that candidate's FedAvg cell over the named one's, both from the candidates' records (timed alike,
 so what else ran on the machine cancels in the ratio). ``--intel-fedavg``: a
@@ -30,6 +32,14 @@ from fogl.studies.budgets import Candidate, choose_study, choose_sweep
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "budget_candidates.json"
 FEDAVG_KIND = "fedavg|r=1|server=none|grconvnet|init=scratch"
+
+
+def timed_alone(records: list[dict]) -> dict[str, dict]:
+    """Per setting, its cells' mean times from the timing records."""
+    out = {}
+    for c in pooled(records, "timing"):
+        out[c["name"]] = c["seconds"]
+    return out
 
 
 def pooled(records: list[dict], role: str) -> list[dict]:
@@ -82,6 +92,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--study", nargs="+", required=True, help="scale_check records (study)")
     ap.add_argument("--sweep", nargs="+", required=True, help="scale_check records (sweep)")
+    ap.add_argument("--timing", nargs="*", default=[], help="scale_check records timed alone")
     ap.add_argument("--timed-sweep", required=True, help="a sweep_cost record")
     ap.add_argument("--timed-as", required=True, help="the sweep candidate it timed")
     ap.add_argument("--intel-fedavg", required=True, help='"setting=seconds" on the Intel machine')
@@ -90,6 +101,10 @@ def main() -> None:
     args = ap.parse_args()
     load = lambda paths: [json.loads(Path(p).read_text()) for p in paths]  # noqa: E731
     cands = pooled(load(args.study), "study") + pooled(load(args.sweep), "sweep")
+    alone = timed_alone(load(args.timing))
+    for c in cands:
+        if c["name"] in alone:
+            c["seconds"] = {**alone[c["name"]], "timed_alone": True}
     cost = json.loads(Path(args.timed_sweep).read_text())
     reference = next(c for c in cands if c["name"] == args.timed_as and c["role"] == "sweep")
     timed = {
@@ -99,9 +114,9 @@ def main() -> None:
         else args.timed_sweep,
         "overrides": cost["overrides"],
         "fedavg_seconds": reference["seconds"]["fedavg"],
-        "fedavg_seconds_timed": next(
-            k for k in cost["sweep"]["kinds"] if k["cell"] == FEDAVG_KIND
-        )["seconds"],
+        "fedavg_seconds_timed": next(k for k in cost["sweep"]["kinds"] if k["cell"] == FEDAVG_KIND)[
+            "seconds"
+        ],
         "seed_seconds": cost["sweep"]["seed_seconds"],
     }
     name, _, intel = args.intel_fedavg.rpartition("=")

@@ -199,12 +199,16 @@ def render(record: dict) -> list[str]:
         else:
             repro = repro_minutes(study, c, timed, factor, seeds)
         mark = " **(chosen)**" if c in (study, sweep) else ""
+        loaded = "" if c.seconds.get("timed_alone") else " *"
         lines.append(
             f"| {c.role} | {c.name}{mark} | {c.generator} | {len(c.seeds)} | {_iv(c.oracle)} | "
             f"{_iv(c.fedavg_iid)} | {_iv(c.fedavg_r1)} | {_iv(c.drop)} | "
-            f"{'-' if prem is None else f'{prem:.0f}'} | {repro:.0f} |"
+            f"{'-' if prem is None else f'{prem:.0f}{loaded}'} | {repro:.0f}{loaded} |"
         )
     lines += [
+        "",
+        "\\*: the candidate's cells were timed while other work ran on the machine (the "
+        "estimate is high); the others were timed with nothing else running.",
         "",
         f"**The study budget: {study.name}** ({record['study']['why']}; admissible: the premise "
         f"study at most {PREMISE_MINUTES:.0f} min, FedAvg IID at least the Oracle minus "
