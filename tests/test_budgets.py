@@ -73,3 +73,26 @@ def test_the_study_seeds_are_as_many_as_the_time_cap_allows_and_at_least_five():
     assert budgets.seeds_for(slow, 1.0) == 5
     quick = cand("quick", fedavg=40.0, fogl=40.0, ora=60.0)  # 540 s a seed: 4.5 min on 2 workers
     assert budgets.seeds_for(quick, 1.0) == 16
+
+
+def test_a_candidate_screened_without_a_fogl_cell_has_no_estimate_and_is_never_chosen():
+    baselines_only = cand("baselines only", r1=45.0, fogl=None)
+    study, sweep = cand("study"), cand("sweep", "sweep", fedavg=10.0)
+    timed = {"fedavg_seconds": 10.0, "seed_seconds": 4000.0, "source": "x", "candidate": "sweep"}
+    assert budgets.premise_minutes(baselines_only, 1.0) is None
+    assert budgets.repro_minutes(baselines_only, sweep, timed, 1.0, 1) is None
+    assert choose_study([baselines_only, study], 1.0)[0] is study
+    as_dict = lambda c: {**vars(c), "seeds": list(c.seeds)}  # noqa: E731
+    record = {
+        "candidates": [as_dict(c) for c in (baselines_only, study, sweep)],
+        "intel_per_here": 1.0,
+        "timed_sweep": timed,
+        "sweep_seeds": 1,
+        "command": "c",
+        "machine": "m",
+        "factor_source": "f",
+        "study": {"name": "study", "why": "w"},
+        "sweep": {"name": "sweep", "why": "w"},
+    }
+    row = next(line for line in budgets.render(record) if "baselines only" in line)
+    assert row.endswith("| - | - |")

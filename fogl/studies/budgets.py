@@ -157,7 +157,11 @@ def study_seeds(record: dict) -> dict:
 
 
 def repro_minutes(study: Candidate, sweep: Candidate, timed: dict, factor: float, seeds: int):
+    """The default `dvc repro` with these two budgets; None where ``study`` has no timed FOGL
+    cell (a candidate screened for its baselines alone)."""
     focus = focus_minutes(study, factor, seeds_for(study, factor))
+    if focus is None:
+        return None
     return DATA_STAGES_MINUTES + focus + tables_minutes(sweep, timed, factor, seeds)
 
 
@@ -203,7 +207,8 @@ def render(record: dict) -> list[str]:
         lines.append(
             f"| {c.role} | {c.name}{mark} | {c.generator} | {len(c.seeds)} | {_iv(c.oracle)} | "
             f"{_iv(c.fedavg_iid)} | {_iv(c.fedavg_r1)} | {_iv(c.drop)} | "
-            f"{'-' if prem is None else f'{prem:.0f}{loaded}'} | {repro:.0f}{loaded} |"
+            f"{'-' if prem is None else f'{prem:.0f}{loaded}'} | "
+            f"{'-' if repro is None else f'{repro:.0f}{loaded}'} |"
         )
     lines += [
         "",
