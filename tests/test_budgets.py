@@ -64,8 +64,10 @@ def test_the_sweep_rule_takes_the_highest_fedavg_that_fits_the_hour():
     )
     best, _ = choose_sweep([cheap, good, best_but_slow], study, timed, 1.0, 1)
     assert best is good  # 53.5 min; the slow one 80.2
-    with pytest.raises(ValueError, match="hour"):
-        choose_sweep([best_but_slow], study, timed, 1.0, 1)
+    # none fits: the shortest, said so
+    slower = cand("slower", "sweep", iid=60.0, fedavg=25.0)
+    best, why = choose_sweep([best_but_slow, slower], study, timed, 1.0, 1)
+    assert best is best_but_slow and "none fits" in why
 
 
 def test_the_study_seeds_are_as_many_as_the_time_cap_allows_and_at_least_five():

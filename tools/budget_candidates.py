@@ -1,6 +1,6 @@
 """Every budget candidate tried, and the two budgets the stated rules choose from them, written to
-reports/budget_candidates.json (the calibration report renders it; fogl.studies.budgets holds
-the rules).
+reports/budget_candidates.json and, rendered, .md beside it (the calibration report renders it
+too; fogl.studies.budgets holds the rules).
 
     python tools/budget_candidates.py \
         --study reports/scale_check_study.json --sweep reports/scale_check_sweep.json \
@@ -27,7 +27,7 @@ from pathlib import Path
 
 from fogl.reporting.intervals import mean_ci
 from fogl.reporting.measurement import machine
-from fogl.studies.budgets import Candidate, choose_study, choose_sweep
+from fogl.studies.budgets import Candidate, choose_study, choose_sweep, render
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "budget_candidates.json"
@@ -144,7 +144,10 @@ def main() -> None:
         for k, v in vars(args).items()
         if k != "out"
     )
-    Path(args.out).write_text(json.dumps(record, indent=1) + "\n")
+    out = Path(args.out)
+    out.write_text(json.dumps(record, indent=1) + "\n")
+    title = "# The two budgets: every candidate tried, on the calibration draw"
+    out.with_suffix(".md").write_text("\n".join([title, "", *render(record)[2:]]) + "\n")
     print(f"budget_candidates: study budget {study.name}; sweep budget {sweep.name}")
 
 

@@ -83,6 +83,9 @@ SETTINGS = {
     "32 px, 4 x 3": budget(32, 4, 3),
     "24 px, 6 x 2, lr x0.75 a round": budget(24, 6, 2, 0.75),
     "16 px, 6 x 3, lr x0.75 a round": budget(16, 6, 3, 0.75),
+    "24 px, 5 x 2, lr x0.75 a round": budget(24, 5, 2, 0.75),
+    "24 px, 4 x 2, lr x0.75 a round": budget(24, 4, 2, 0.75),
+    "16 px, 6 x 2, lr x0.75 a round": budget(16, 6, 2, 0.75),
 }
 CELLS = (CellSpec("oracle", 0.0), CellSpec("fedavg", 0.0), CellSpec("fedavg", 1.0))
 # timed only, never scored: what a FOGL cell costs at a setting (its accuracy is dropped unread)

@@ -12,7 +12,9 @@ A FOGL cell's time is a time only: its accuracy is never read.
 
 *The sweep budget.* The candidate with the highest FedAvg IID (mean over its seeds) whose default
 `dvc repro` (the five tables over the sweep seeds, the focus experiment at the study budget over
-its seeds, the data stages) is estimated at no more than :data:`REPRO_MINUTES` on that machine.
+its seeds, the data stages) is estimated at no more than :data:`REPRO_MINUTES` on that machine;
+if none is, the candidate whose default `dvc repro` is estimated shortest (the report gives by
+how much it is over).
 
 Times are measured here and carried to the Intel machine by :data:`INTEL_PER_HERE` where the
 machines differ (the record says which). A cell's time comes from the candidate's own timed cells
@@ -131,13 +133,13 @@ def choose_sweep(
 ) -> tuple[Candidate, str]:
     """The sweep budget by the rule (its tables over ``seeds`` seeds), and why."""
     focus = focus_minutes(study, factor, seeds_for(study, factor))
-    fits = [
-        c
-        for c in cands
-        if DATA_STAGES_MINUTES + focus + tables_minutes(c, timed, factor, seeds) <= REPRO_MINUTES
-    ]
+    minutes = {
+        c.name: DATA_STAGES_MINUTES + focus + tables_minutes(c, timed, factor, seeds) for c in cands
+    }
+    fits = [c for c in cands if minutes[c.name] <= REPRO_MINUTES]
     if not fits:
-        raise ValueError("no sweep-budget candidate fits the default dvc repro's hour")
+        best = min(cands, key=lambda c: (minutes[c.name], -c.mean("fedavg_iid")))
+        return best, "none fits the hour: the candidate whose default `dvc repro` is shortest"
     best = max(fits, key=lambda c: c.mean("fedavg_iid"))
     return best, "the highest FedAvg IID whose default `dvc repro` fits the hour"
 
