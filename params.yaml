@@ -5,21 +5,25 @@
 # step). Every other setting below is shared. On two CPU cores the paper's grid does not fit at a
 # budget where FedAvg converges, so the paper's question is asked at the study budget and the
 # five tables run at the sweep budget; profiles/paper.yaml sets both to the paper's 50 x 5.
-# How each value was chosen: reports/calibration.md (the candidates, on the calibration draw).
+# Both were chosen on the calibration draw by the rules of fogl/studies/budgets.py, from Oracle and
+# FedAvg figures alone (every candidate tried: reports/budget_candidates.json, rendered in
+# reports/calibration.md).
 study_budget:        # the focus experiment (dvc exp run -S r=...) and the studies (studies/dvc.yaml)
-  seeds: [0, 1, 2, 3, 4]
+  seeds: [0, 1, 2, 3, 4, 5]  # as many as the premise study's 75 min hold (at least five)
   size_px: 32        # working resolution (paper scale: 224)
-  rounds: 16         # communication rounds R (paper: 50)
-  local_epochs: 5    # local epochs E per round (paper: 5)
+  rounds: 10         # communication rounds R (paper: 50); 10 x 8 is the admissible candidate
+  local_epochs: 8    # local epochs E per round (paper: 5) whose FedAvg drop IID - r = 1.0 comes
+                     # closest to the paper's 37.8 (+16.6 points, FedAvg IID 76.8 % against an
+                     # Oracle of 90.3 %, three seeds), the premise study in about 72 min
   lr_decay: 1.0      # the learning rate x this every round (1.0: constant, as the paper's)
-  evaluate_every: 4  # test accuracy every k rounds (and at the last)
+  evaluate_every: 4  # test accuracy every k rounds (and at the last): rounds 4, 8, 10
 sweep_budget:        # the five table stages of dvc repro
-  seeds: [0]
-  size_px: 24
-  rounds: 6
-  local_epochs: 2
-  lr_decay: 1.0
-  evaluate_every: 6
+  seeds: [0]         # one: the tables and the focus experiment fit the hour with one seed only
+  size_px: 16
+  rounds: 6          # 16 px, 6 x 2, lr x 0.75 a round: the highest FedAvg IID (13.5 %, three
+  local_epochs: 2    # seeds) whose default dvc repro is estimated within the hour (59 min)
+  lr_decay: 0.75
+  evaluate_every: 6  # the last round only
 # The focus experiment (dvc exp run -S r=0.75 ...): one base algorithm and FOGL on top of it.
 r: 1.0               # non-IID ratio (0 = IID, 1.0 = each robot holds only its category)
 algorithm: fedavg    # fedavg | fedprox | fednova | feddistill | feddf
@@ -74,8 +78,9 @@ model:
   dropout: 0.0             # before GR-ConvNet's heads
   alexnet_input_px: 64     # torchvision's AlexNet needs >= 63 px (inputs are resized inside the model)
   resnet50_input_px: 32
-  resnet50_width: 64       # ResNet-50's bottleneck width per group (torchvision: 64)
-  alexnet_hidden: 512      # AlexNet's two hidden FC layers (torchvision: 4096); shrunk at this scale
+  resnet50_width: 16       # ResNet-50's bottleneck width per group (torchvision: 64); narrowed so
+                           # that Table VI fits the sweep budget's hour (reports/sweep_cost.md)
+  alexnet_hidden: 256      # AlexNet's two hidden FC layers (torchvision: 4096); narrowed likewise
   quality_sigma_px: 1.0    # Gaussian filter on the quality map when decoding (paper scale: 2.0)
   jaw_ratio: 0.5           # decoded jaw size / opening (GG-CNN)
 

@@ -34,6 +34,7 @@ model:
   alexnet_input_px: 224
   alexnet_hidden: 4096          # torchvision's AlexNet
   resnet50_input_px: 224
+  resnet50_width: 64            # torchvision's ResNet-50
 
 train:
   batch_size: 8                 # GR-ConvNet's reference batch
