@@ -37,7 +37,7 @@ def test_regressors_output_six_values(name):
 
 
 def test_resnet50_is_torchvisions_and_its_width_scales_its_bottlenecks():
-    default = build_model(model_config("resnet50", 32))
+    default = build_model(model_config("resnet50", 32, resnet50_width=64))  # torchvision's width
     params = sum(p.numel() for p in default.parameters())
     # torchvision's ResNet-50 (25 557 032 parameters), with a 4-channel stem and a 6-value head
     assert params == 25_557_032 - 3 * 64 * 7 * 7 + 4 * 64 * 7 * 7 - 1000 * 2049 + 6 * 2049
