@@ -132,7 +132,10 @@ def choose_sweep(
     cands: Sequence[Candidate], study: Candidate, timed: dict, factor: float, seeds: int
 ) -> tuple[Candidate, str]:
     """The sweep budget by the rule (its tables over ``seeds`` seeds), and why."""
-    minutes = {c.name: repro_minutes(study, c, timed, factor, seeds) for c in cands}
+    focus = focus_minutes(study, factor, seeds_for(study, factor))
+    minutes = {
+        c.name: DATA_STAGES_MINUTES + focus + tables_minutes(c, timed, factor, seeds) for c in cands
+    }
     fits = [c for c in cands if minutes[c.name] <= REPRO_MINUTES]
     if not fits:
         best = min(cands, key=lambda c: (minutes[c.name], -c.mean("fedavg_iid")))
