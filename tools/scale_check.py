@@ -10,10 +10,11 @@ calibration may use, and never trains on or scores the tables' images.
 Each setting is a candidate budget (every key of the study budget set, and any shared params
 changed), run at the study budget; every cell is the library's own run_cell (the same code the
 table stages run), in compute.workers processes, one torch thread each, as the sweep runs them.
-``--time-fogl`` also times a FOGL cell a seed, its accuracy never read. The calibration draw
-(``dvc repro studies/dvc.yaml:calibration_prepare``) is prepared again at a setting's size where
-it differs from the committed one. The report's JSON beside it keeps every value and time; the
-whole sweep's compute at a setting is tools/sweep_cost.py's.
+``--time-fogl`` also times a FOGL cell a seed, its eliminations judged on the test set as the
+premise study's are (the judging is part of its cost), its accuracy never read. The calibration
+draw (``dvc repro studies/dvc.yaml:calibration_prepare``) is prepared again at a setting's size
+where it differs from the committed one. The report's JSON beside it keeps every value and time;
+the whole sweep's compute at a setting is tools/sweep_cost.py's.
 """
 
 from __future__ import annotations
@@ -153,8 +154,8 @@ def main() -> None:
     ap.add_argument(
         "--time-fogl",
         action="store_true",
-        help="also time a FOGL-FedAvg cell at r = 1.0 per seed (its time only: the accuracy is "
-        "never read)",
+        help="also time a FOGL-FedAvg cell at r = 1.0 per seed, its eliminations judged as in the "
+        "premise study (its time only: the accuracy is never read)",
     )
     args = ap.parse_args()
     params = Params.load(ROOT / "params.yaml")
@@ -175,6 +176,7 @@ def main() -> None:
                 str(root / "cornell"),
                 overrides=tuple({**overrides, "study_budget.evaluate_every": rounds}.items()),
                 heldout_dir=str(root / "cornell-heldout"),
+                judged=True,  # FOGL timed as the premise study runs it: eliminations judged
             )
             done = study_results(_task, longest_first(specs), workers, _init, (job,), name)
             results = [done[s] for s in specs if s.variant == "none"]
