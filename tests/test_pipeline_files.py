@@ -162,17 +162,21 @@ def deps_drift(stage: dict) -> list[str]:
     return problems
 
 
-def params_read(stage: dict) -> set[str]:
-    """The dotted params.yaml keys a stage script's ``read_params`` reads."""
+def _stage_module(script: str):
+    """A stage script (path from the root), imported as a module (its ``main`` not run)."""
     import importlib.util
 
-    from fogl.config import Params
-
-    spec = importlib.util.spec_from_file_location(
-        f"stage_{Path(_script(stage)).stem}", ROOT / _script(stage)
-    )
+    spec = importlib.util.spec_from_file_location(f"stage_{Path(script).stem}", ROOT / script)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
+    return module
+
+
+def params_read(stage: dict) -> set[str]:
+    """The dotted params.yaml keys a stage script's ``read_params`` reads."""
+    from fogl.config import Params
+
+    module = _stage_module(_script(stage))
     p = Params.load(ROOT / "params.yaml")
     module.read_params(p)
     return p.reads
@@ -234,3 +238,20 @@ def test_validate_knows_what_generate_writes():
     spec.loader.exec_module(validate)
     generated = [o for o in DVC["stages"]["generate"]["outs"] if isinstance(o, str)]
     assert sorted(validate.GENERATED) == sorted(generated)
+
+
+def test_the_mechanism_reads_the_premise_studys_cells_back():
+    """fogl_mechanism's cells at the default views are the premise study's judged FOGL cells:
+    the same settings and folders key the cell cache, so the stage reads them back instead of
+    running them again (and fails at once if its cells were not judged)."""
+    from fogl.config import Params
+    from fogl.studies.common import StudyContext
+
+    premise = _stage_module("studies/stages/premise.py")
+    job = _stage_module("studies/stages/fogl_mechanism.py").JOB
+    assert job.judged and job.cache
+    assert job.data.paths == premise.DATA
+    p = Params.load(ROOT / "params.yaml")
+    context = StudyContext(p, None, job.budget, job.seeds, job.judged, job.data.paths)
+    views = context.settings().fogl.views
+    assert context.settings({"fogl.views": views}) == premise.read_params(p)["settings"]

@@ -26,6 +26,8 @@ from fogl.studies.fogl_mechanism import report, run_task, study_tasks
 ROOT = PreparedRoot.of_budget("study")
 DATA = DataDirs(str(ROOT.cornell), str(ROOT.heldout))
 MARKDOWN, JSON = Path("reports/fogl_mechanism.md"), Path("reports/fogl_mechanism.json")
+# judged, and cached under the premise study's key: its cells at the default views are read back
+JOB = StudyJob("params.yaml", DATA, "study", judged=True)
 
 
 def read_params(p: Params) -> dict:
@@ -41,10 +43,7 @@ def main() -> None:
     cfg = read_params(Params.load())
     settings = cfg["settings"]
     tasks = study_tasks(settings.seeds, settings.fogl.views)
-    job = StudyJob(
-        "params.yaml", DATA, "study", cache=False
-    )  # judged runs are not the tables' cells
-    results, minutes = run_tasks(run_task, tasks, job, cfg["workers"], "fogl mechanism")
+    results, minutes = run_tasks(run_task, tasks, JOB, cfg["workers"], "fogl mechanism")
     report(results, settings.seeds, settings, minutes, machine(), MARKDOWN, JSON)
     print(f"fogl_mechanism: {len(results)} runs in {minutes:.0f} min; report {MARKDOWN}")
 
