@@ -160,3 +160,17 @@ def test_sweep_cost_adds_each_table_stages_cells_and_its_pretraining_once_per_wo
         assert per_table[group] == len(cells) + 2 * 10.0 * len(inits), group
     assert sum(len(c) for c in groups.values()) == sum(len(v) for v in sweep_kinds().values())
     assert all(kind(c) in timed for cs in groups.values() for c in cs)
+
+
+def test_study_cost_counts_each_kind_of_the_premise_studys_cells():
+    from collections import Counter
+
+    from fogl.studies.premise import seed_cells
+    from tools.study_cost import kind
+
+    assert Counter(kind(spec) for spec in seed_cells(3)) == {
+        "FedAvg": 5,
+        "FOGL-FedAvg": 5,
+        "Oracle": 1,
+        "A/A replica": 2,
+    }
