@@ -164,8 +164,9 @@ def test_a_closed_run_cancels_its_cells_while_the_driver_stays(
         finished = on.run(specs, longest_first(specs), job)
         next(finished)  # one cell done, hundreds to go
         finished.close()
-        # the running cells are killed and the queued ones never start
-        deadline = time.monotonic() + 2
+        # the running cells are killed and the queued ones never start (within seconds, on a
+        # machine busy with other tests; uncancelled, the queue would run on for half a minute)
+        deadline = time.monotonic() + 10
         while cluster.running_cells():
             assert time.monotonic() < deadline, "cells still run after the run was closed"
             time.sleep(0.05)
