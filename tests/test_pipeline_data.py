@@ -44,11 +44,10 @@ def test_data_stages_on_the_default_synthetic_benchmark(tmp_path):
     with (shards_dir / "seed-0" / "stats.csv").open() as f:
         stats = list(csv.DictReader(f))
     assert all(float(s["dominant_share"]) == 1.0 for s in stats)  # default r = 1.0
-    first = {f: f.read_bytes() for f in sorted(shards_dir.rglob("*")) if f.is_file()}
-    prepared = (repo / "data" / "prepared" / "sweep" / "cornell" / "rgb.npy").read_bytes()
-    run(["dvc", "repro", "--force", "prepare", "partition", "--single-item"], repo)
-    assert {f: f.read_bytes() for f in sorted(shards_dir.rglob("*")) if f.is_file()} == first
-    assert (repo / "data" / "prepared" / "sweep" / "cornell" / "rgb.npy").read_bytes() == prepared
+
+
+def _files(root) -> dict:
+    return {f: f.read_bytes() for f in sorted(root.rglob("*")) if f.is_file()}
 
 
 REAL_LAYOUT_NAMES = {"Mug": 10, "Razor": 10, "Scissors": 10, "Shoe": 10, "Stapler": 3}
@@ -102,6 +101,10 @@ def test_data_stages_on_a_real_cornell_layout_folder(tmp_path, fixtures):
     assert len(shards["robots"]) == 4 and len(shards["auxiliary"]) == 3
     meta = json.loads((repo / "data" / "prepared" / "sweep" / "jacquard" / "meta.json").read_text())
     assert meta["images"] == 4  # the real Jacquard samples
+    # the same params give the same bytes: prepare and partition run again
+    first = {d: _files(repo / "data" / d) for d in ("prepared", "shards")}
+    run(["dvc", "repro", "--force", "prepare", "partition", "--single-item"], repo)
+    assert {d: _files(repo / "data" / d) for d in ("prepared", "shards")} == first
 
 
 def test_unknown_object_name_fails_cleanly_without_outputs(tmp_path, fixtures):
