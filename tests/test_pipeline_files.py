@@ -9,6 +9,7 @@ import pytest
 import yaml
 
 from fogl.experiments.paper import sweep_groups
+from tools.scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 DVC = yaml.safe_load((ROOT / "dvc.yaml").read_text())
@@ -162,21 +163,11 @@ def deps_drift(stage: dict) -> list[str]:
     return problems
 
 
-def _stage_module(script: str):
-    """A stage script (path from the root), imported as a module (its ``main`` not run)."""
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location(f"stage_{Path(script).stem}", ROOT / script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def params_read(stage: dict) -> set[str]:
     """The dotted params.yaml keys a stage script's ``read_params`` reads."""
     from fogl.config import Params
 
-    module = _stage_module(_script(stage))
+    module = load_script(_script(stage))
     p = Params.load(ROOT / "params.yaml")
     module.read_params(p)
     return p.reads
@@ -231,11 +222,7 @@ def test_validate_checks_every_param_any_stage_reads():
 
 
 def test_validate_knows_what_generate_writes():
-    import importlib.util
-
-    spec = importlib.util.spec_from_file_location("validate", ROOT / "stages" / "validate.py")
-    validate = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(validate)
+    validate = load_script("stages/validate.py")
     generated = [o for o in DVC["stages"]["generate"]["outs"] if isinstance(o, str)]
     assert sorted(validate.GENERATED) == sorted(generated)
 
@@ -247,8 +234,8 @@ def test_the_mechanism_reads_the_premise_studys_cells_back():
     from fogl.config import Params
     from fogl.studies.common import StudyContext
 
-    premise = _stage_module("studies/stages/premise.py")
-    job = _stage_module("studies/stages/fogl_mechanism.py").JOB
+    premise = load_script("studies/stages/premise.py")
+    job = load_script("studies/stages/fogl_mechanism.py").JOB
     assert job.judged and job.cache
     assert job.data.paths == premise.DATA
     p = Params.load(ROOT / "params.yaml")

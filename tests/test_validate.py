@@ -1,7 +1,6 @@
 """The validate stage: a bad value of any param any stage reads fails before any stage runs,
 with a message naming the key; a data folder that does not exist names its param."""
 
-import importlib.util
 from pathlib import Path
 
 import pytest
@@ -9,11 +8,10 @@ import yaml
 
 from fogl.config import Params
 from fogl.errors import ConfigError
+from tools.scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
-_spec = importlib.util.spec_from_file_location("validate", ROOT / "stages" / "validate.py")
-validate = importlib.util.module_from_spec(_spec)
-_spec.loader.exec_module(validate)
+validate = load_script("stages/validate.py")
 
 
 def _params(tmp_path, **changes) -> Params:

@@ -13,7 +13,6 @@ same checks as the stages'), before anything runs.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import shlex
 import subprocess
@@ -27,6 +26,7 @@ sys.path.insert(0, str(ROOT))
 
 from fogl.config import Params  # noqa: E402
 from fogl.errors import ConfigError  # noqa: E402
+from tools.scripts import load_script  # noqa: E402
 
 
 def flatten(tree: dict, prefix: str = "") -> dict[str, object]:
@@ -49,10 +49,7 @@ def profile_command(profile: Path, params_path: Path, extra: list[str]) -> list[
         raise ConfigError(f"{profile}: expected a mapping of params sections")
     overrides = flatten(tree)
     merged = Params.load(params_path).with_overrides(overrides, str(profile))
-    spec = importlib.util.spec_from_file_location("validate", ROOT / "stages" / "validate.py")
-    validate = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(validate)
-    validate.read_params(merged)
+    load_script("stages/validate.py").read_params(merged)
     # -S values are read as YAML: numbers, booleans and lists as JSON writes them, strings bare
     text = {k: v if isinstance(v, str) else json.dumps(v) for k, v in overrides.items()}
     sets = [a for k, v in text.items() for a in ("-S", f"{k}={v}")]

@@ -12,19 +12,13 @@ after `dvc repro studies/dvc.yaml:premise`, on the machine that ran it (the cach
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
 
-
-def stage_module(script: str):
-    """A stage script, imported as a module (its ``main`` not run)."""
-    spec = importlib.util.spec_from_file_location(f"stage_{Path(script).stem}", ROOT / script)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+from tools.scripts import load_script  # noqa: E402
 
 
 def kind(spec) -> str:
@@ -41,7 +35,7 @@ def premise_seconds() -> tuple[dict[str, list[float]], list[str]]:
     from fogl.experiments.cache import CellCache
     from fogl.studies.premise import study_cells
 
-    stage = stage_module("studies/stages/premise.py")
+    stage = load_script("studies/stages/premise.py")
     settings = stage.read_params(Params.load(ROOT / "params.yaml"))["settings"]
     cache = CellCache(settings, tuple(str(ROOT / d) for d in stage.DATA), 0.0)
     seconds: dict[str, list[float]] = {}
